@@ -246,14 +246,18 @@ TEST(HumanModel, HeavierHasMoreMassInEverySegment) {
   // Welded segments count with the body they are welded to (one rigid hand with its digits, one
   // rigid foot with its toes: the digit and toe segments, a few tens of grams each, are below the
   // 8 mm integration grid's resolution on their own). Known gap: the C1 slice (the band between
-  // the C1C2 and C0C1 joint heights, 0.8/7 of the T1-to-occipital-condyle chord) still shrinks,
-  // 0.056 to 0.053 kg at 90 kg: at the same stature and sitting height the regressions put the
-  // C7T1 joint 4 mm higher and the C0C1 joint 0.5 mm lower, so the band thins by 5 % (9.8 to
-  // 9.3 mm), while the skin's cross-section at that height barely grows (the head region of the
-  // rig takes its front). The nape rule of build_human (the head-region flesh behind and below the
-  // occipital condyles is neck, split by the cell's extent) removed the part that was an
-  // artefact (the nape given to the head by the nearest node, and whole 8 mm grid columns
-  // switching sides); the thinning is the regressions' (see the body-size issue note).
+  // the C1C2 and C0C1 joint heights, 0.8/7 of the T1-to-occipital-condyle chord) does not grow,
+  // 0.0563 kg at 75.7 kg, 0.0562 kg at 90 kg: at the same stature and sitting height the
+  // regressions put the C7T1 joint 4 mm higher and the C0C1 joint 0.5 mm lower, so the band thins
+  // by 5 % (9.8 to 9.3 mm), while the skin's cross-section at that height barely grows (the head
+  // region of the rig takes its front). The nape rule of build_human (the head-region flesh behind
+  // and below the occipital condyles is neck, split by the cell's extent) removed the part that
+  // was an artefact (the nape given to the head by the nearest node, and whole 8 mm grid columns
+  // switching sides); scaling the cervical joints' depth under the nape with the neck's girth
+  // (fit_spine_to_back) moved the condyles' plane forward with the neck's growth (it was 0.053 kg
+  // at 90 kg). What is left is the nearest-node split of the interior cells just in front of the
+  // condyles (2-6 cm from any skin node) between the neck and head regions: from 65 to 100 kg
+  // (same stature and sitting height) C1 scatters over 0.0536-0.0563 kg without a trend.
   const std::vector<std::string> neck = {"C1"};
   auto welded = [](const std::string& n) {
     return n.find("thumb") != std::string::npos || n.find("fingers") != std::string::npos ||

@@ -139,20 +139,30 @@ class NearestPoint {
   std::vector<Node> nodes_;
 };
 
+constexpr size_t kFirstCervical = 17;  // spine_bodies() index of C7 (L5 .. L1, T12 .. T1 below)
+
 // Depth of the spine joints in front of the back skin, m, for the 50th male (the paper places
 // the thoracic and neck joints "slightly in front of the RAMSIS joints in order to obtain a
 // joint-skin distance corresponding to Kroonenberg et al. (1997)"; these are first-order
 // anatomical values: skin and spinous process plus half a vertebral body).
 double spine_depth(size_t level) {
-  if (level < 5) return 0.070;   // lumbar
-  if (level < 17) return 0.060;  // thoracic
-  return 0.050;                  // cervical, and the occipital condyles
+  if (level < 5) return 0.070;               // lumbar
+  if (level < kFirstCervical) return 0.060;  // thoracic
+  return 0.050;                              // cervical, and the occipital condyles
 }
 
 // Moves the spine joints (S1/L5 .. C1/head) along x so that each lies spine_depth() in front of
-// the back skin at its height (mid-sagittal nodes), scaled with the sitting height; recomputes
-// the vertebra points and frames. Levels where the back cannot be found keep their x.
-void fit_spine_to_back(Skeleton& sk, const skin::SkinMesh& mesh, double trunk_scale) {
+// the back skin at its height (mid-sagittal nodes), scaled with the sitting height (trunk_scale,
+// 1) for the lumbar and thoracic joints and with the neck's girth (neck_scale, 1) for the
+// cervical joints and the occipital condyles; recomputes the vertebra points and frames. Levels
+// where the back cannot be found keep their x. The neck's depth is a transverse dimension of its
+// section: the shape fit sets the skin's neck to the body's neck circumference, and a fuller neck
+// carries more tissue behind the spine as well (subcutaneous fat, the nuchal muscles), so the
+// joints keep their share of the section's depth. Scaled with the sitting height alone they
+// would stay at the 50M's depth under the nape of a heavier body of the same sitting height, and
+// all of its neck's added girth would lie in front of them.
+void fit_spine_to_back(Skeleton& sk, const skin::SkinMesh& mesh, double trunk_scale,
+                       double neck_scale) {
   const auto& names = spine_bodies();
   std::vector<Vec3> pts;
   for (const auto& n : names) pts.push_back(sk.joint.at(n));
@@ -165,7 +175,8 @@ void fit_spine_to_back(Skeleton& sk, const skin::SkinMesh& mesh, double trunk_sc
           std::abs(p.z() - pts[i].z()) < 0.03)
         back = std::min(back, p.x());
     }
-    if (std::isfinite(back)) pts[i].x() = back + spine_depth(i) * trunk_scale;
+    if (std::isfinite(back))
+      pts[i].x() = back + spine_depth(i) * (i < kFirstCervical ? trunk_scale : neck_scale);
   }
   // The low-poly back has few mid-sagittal nodes: smooth the joint line by a 3-point moving
   // average in x (end joints kept), so that the curvature is the spine's, not the mesh's.
@@ -525,7 +536,13 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
   for (auto& p : mesh.skeleton.tail) p = place(p);
   h.rig_hip_height = shift.z();
   skin::update_normals_and_areas(mesh);
-  fit_spine_to_back(h.skeleton, mesh, size.sitting_height() / 0.92);
+  // The spine depths are the 50M's (spine_depth): the trunk's scaled by the sitting height over
+  // the 50M's (0.92 m), the neck's by the neck circumference over the 50M preset's (both from
+  // the regressions: 1 for the 50M).
+  const double neck_scale =
+      dims.at("neckcircumference") /
+      anthropometry::predict(anthropometry::preset("50M"), md.regressions).at("neckcircumference");
+  fit_spine_to_back(h.skeleton, mesh, size.sitting_height() / 0.92, neck_scale);
   place_thorax_elements(h.skeleton, mesh, size.sitting_height() / 0.92);
   if (!skin::is_closed_manifold(mesh))
     throw std::runtime_error("build_human: the seated skin is not a closed manifold surface");
