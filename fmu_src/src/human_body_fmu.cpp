@@ -35,6 +35,7 @@
 #include <new>
 #include <optional>
 #include <span>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,7 +71,7 @@ const char* to_string(State s) {
   return "?";
 }
 
-enum Category : int { kWarning, kDiscard, kError, kFatal, kCalls, kAll, kCategoryCount };
+enum Category : int { kWarning, kDiscard, kError, kFatal, kCalls, kInitial, kAll, kCategoryCount };
 static_assert(std::size(hbm::fmu::kLogCategories) == kCategoryCount);
 
 // Shortest round-trip decimal text ("0.3", "nan", "-inf").
@@ -160,6 +161,29 @@ void log(const Instance& c, fmi2Status status, Category cat, const std::string& 
 
 void log_call(const Instance& c, const std::string& what) {
   if (enabled(c, kCalls)) log(c, fmi2OK, kCalls, what);
+}
+
+/// The settled initial state with posture maintenance (logInitialState): what the settling did
+/// and the torques the actuators hold.
+std::string initial_state_text(const hbm::sim::OccupantSimulation& sim) {
+  const auto& r = sim.settle_report();
+  const auto& act = sim.model().posture();
+  const auto& ps = sim.state().posture;
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(2);
+  o << "initial state: settled " << r.time << " s with the actuated joints locked; H-point moved "
+    << 1e3 * r.h_point_move.norm() << " mm (J211 x " << 1e3 * r.h_point_move.x() << ", z "
+    << 1e3 * r.h_point_move.z() << "); fastest body at the end " << r.fastest << ", "
+    << 1e3 * r.final_speed << " mm/s; held torques (N m, the joint's child body frame: x forward, "
+    << "y left, z up in the reference posture) and postural stiffness (N m/rad):";
+  for (int i = 0; i < act.size(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    const auto& t = ps.torque[k];
+    o << "\n  " << act.joints()[k] << " (" << t.x() << ", " << t.y() << ", " << t.z() << ") |"
+      << t.norm() << "| K " << (k < ps.stiffness.size() ? ps.stiffness[k] : 0.0);
+  }
+  return o.str();
 }
 
 /// Refuses: logs, enters the error state, answers fmi2Error.
@@ -396,6 +420,7 @@ bool ensure_simulation(Instance& c, const char* fn) {
     c.model_params = p;
   }
   c.sim = std::make_unique<hbm::sim::OccupantSimulation>(c.model);
+  if (c.model->posture().size() > 0) log(c, fmi2OK, kInitial, initial_state_text(*c.sim));
   c.criteria.reset();
   if (c.start_time != 0.0) {
     hbm::sim::OccupantState s = c.sim->state();
@@ -609,6 +634,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->resources = resources;
     c->initial_log[kWarning] = c->initial_log[kDiscard] = true;
     c->initial_log[kError] = c->initial_log[kFatal] = true;
+    c->initial_log[kInitial] = true;
     c->initial_log[kCalls] = loggingOn != fmi2False;
     c->log = c->initial_log;
     log_call(*c, "fmi2Instantiate: resources '" + c->resources.string() + "'");
@@ -642,11 +668,13 @@ fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t
           found = true;
         }
       }
-      if (!found)
+      if (!found) {
+        std::string declared;
+        for (const auto& cat : hbm::fmu::kLogCategories)
+          declared += (declared.empty() ? "" : ", ") + std::string(cat.name);
         return fail(c, "fmi2SetDebugLogging",
-                    "unknown log category '" + name +
-                        "' (declared: logStatusWarning, logStatusDiscard, logStatusError, "
-                        "logStatusFatal, logCalls, logAll)");
+                    "unknown log category '" + name + "' (declared: " + declared + ")");
+      }
     }
     c.log = next;
     return fmi2OK;

@@ -658,7 +658,7 @@ TEST(ContactLawIo, ReadsTheSkinLaw) {
   EXPECT_GT(skin.friction, 0.2);
   EXPECT_LT(skin.friction, 0.6);
   EXPECT_EQ(skin.max_depth, 0.05);
-  EXPECT_EQ(skin.slip_velocity, 0.01);
+  EXPECT_EQ(skin.slip_velocity, 0.002);  // SOURCE.md: lowered from 0.01 (creep at rest)
   // The hub: about 2 kN over the 152 mm face at about 8 mm penetration (Happee et al. 1998).
   const double face = std::numbers::pi * 0.0762 * 0.0762;
   EXPECT_GT(skin.loading.value(0.008) * face, 1600.0);

@@ -2,9 +2,13 @@
 // the joint's velocity, concentric and eccentric.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "hbm/forces/posture.hpp"
+#include "hbm/multibody/algorithms.hpp"
+#include "hbm/sim/occupant.hpp"
 
 using namespace hbm;
 using forces::HillCurve;
@@ -95,4 +99,52 @@ TEST(PostureActuators, LocksHoldTheInitialRotationAndRefuseBadJoints) {
   HillCurve bad;
   bad.eccentric_max = 0.9;
   EXPECT_THROW(forces::PostureActuators(m, {"neck"}, bad, 300.0, 3.0), std::invalid_argument);
+}
+
+// The postural stiffness of the 50M's trunk (forces/posture.hpp, alpha): the driving-point
+// stiffness at T8 with the pelvis held, from the series stiffness of the actuated joints between
+// T8 and S1 over the square of T8's height above the L5S1 joint, against Gardner-Morse & Stokes
+// (2001, J Biomech 34:457): 14.5 N/mm (20 % of maximum extension effort as preload, standing,
+// pelvis held; 19.8 N/mm at 40 %). A relaxed sitter's should be lower, but of that order, not a
+// hundredth of it.
+TEST(PostureActuators, TrunkStiffnessIsBelowTheActiveTrunk) {
+  sim::OccupantConfig c;
+  c.posture_maintenance.enabled = true;
+  const sim::OccupantModel om(c);
+  const Model& m = om.model();
+  const Eigen::VectorXd q = om.initial_configuration();
+  const auto K = om.posture().postural_stiffness(m, q, c.gravity);
+  const auto& joints = om.posture().joints();
+  ASSERT_EQ(K.size(), joints.size());
+  double compliance = 0.0;  // rad/(N m)
+  int n = 0;
+  for (const char* j :
+       {"T8T9", "T9T10", "T10T11", "T11T12", "T12L1", "L1L2", "L2L3", "L3L4", "L4L5", "L5S1"}) {
+    const auto it = std::find(joints.begin(), joints.end(), j);
+    ASSERT_NE(it, joints.end()) << j;
+    const double k = K[static_cast<size_t>(it - joints.begin())];
+    ASSERT_GT(k, 0.0) << j;
+    compliance += 1.0 / k;
+    ++n;
+  }
+  Data d(m);
+  forward_kinematics(m, d, q);
+  const Landmark& t8 = m.landmarks[static_cast<size_t>(m.landmark_index("T8"))];
+  const Vec3 p_t8 = point_position(d, t8.body, t8.point);
+  const Vec3 p_s1 = d.p_base[static_cast<size_t>(m.body_index("L5"))];  // the L5S1 joint centre
+  const double h = p_t8.z() - p_s1.z();                                 // m
+  ASSERT_GT(h, 0.2);
+  const double k_point = 1.0 / compliance / (h * h);  // N/m
+  std::printf(
+      "trunk: %d joints T8..S1, series stiffness %.0f N m/rad, T8 %.3f m above L5S1: "
+      "driving-point stiffness %.2f N/mm\n",
+      n, 1.0 / compliance, h, k_point * 1e-3);
+  EXPECT_LT(k_point, 14.5e3);
+  EXPECT_GT(k_point, 0.1 * 14.5e3);
+  // Every hip carries the trunk above it (the complement of its leg): it has a stiffness.
+  for (const char* j : {"hip_l", "hip_r"}) {
+    const auto it = std::find(joints.begin(), joints.end(), j);
+    ASSERT_NE(it, joints.end()) << j;
+    EXPECT_GT(K[static_cast<size_t>(it - joints.begin())], 100.0) << j;
+  }
 }

@@ -1,4 +1,4 @@
-// Posture maintenance in the whole occupant (label "loadcase": two seconds of simulation): the
+// Posture maintenance in the whole occupant (label "loadcase": three seconds of simulation): the
 // body settled on the NBDL seat in its harness (validation/cases/gravity_settle.json), then held
 // under gravity by the actuators.
 #include <gtest/gtest.h>
@@ -40,13 +40,13 @@ TEST(PostureSettle, GravitySettleHoldsStill) {
     const auto o0 = sim.outputs();
     Vec3 head_half = o0.head_cg_position, t1_half = o0.t1_position;
     double head_all = 0.0, t1_all = 0.0, head_last = 0.0, t1_last = 0.0, acc_dev = 0.0;
-    for (int i = 1; i <= 200; ++i) {
-      sim.advance_to(0.005 * i);
+    for (int i = 1; i <= 1000; ++i) {  // the 1 ms communication step of gravity_settle.json
+      sim.advance_to(0.001 * i);
       const auto o = sim.outputs();
       head_all = std::max(head_all, (o.head_cg_position - o0.head_cg_position).norm());
       t1_all = std::max(t1_all, (o.t1_position - o0.t1_position).norm());
-      if (i == 100) head_half = o.head_cg_position, t1_half = o.t1_position;
-      if (i > 100) {
+      if (i == 500) head_half = o.head_cg_position, t1_half = o.t1_position;
+      if (i > 500) {
         head_last = std::max(head_last, (o.head_cg_position - head_half).norm());
         t1_last = std::max(t1_last, (o.t1_position - t1_half).norm());
       }
@@ -64,10 +64,15 @@ TEST(PostureSettle, GravitySettleHoldsStill) {
     EXPECT_LT(r.h_point_move.norm(), 0.015);
     EXPECT_GT(r.h_point_move.z(), 0.0);  // down (J211 z)
     EXPECT_LT(acc_dev, 0.2 * 9.81);
-    // Issue 7's drift goals (head and T1 under 10 mm in the second, under 2 mm in its last half)
-    // are not met yet: measured head 12.3 mm (4.5), T1 5.1 mm (2.3). Asserted here is what holds:
-    // no fall (the head drifted 100 mm before the postural stiffness).
-    EXPECT_LT(head_all, 0.03);
-    EXPECT_LT(t1_all, 0.03);
+    // Issue 7's drift goals: head CG and T1 each move less than 10 mm in the second and less than
+    // 2 mm in its last half. Measured (settle 2 s): head 3.5 mm (1.48), T1 2.5 mm (1.03); with
+    // the postural stiffness of alpha = 1.5 and the 0.01 m/s friction regularisation, head
+    // 12.3 mm (4.5) and T1 5.1 mm (2.3).
+    EXPECT_LT(head_all, 0.010);
+    EXPECT_LT(t1_all, 0.010);
+    EXPECT_LT(head_last, 0.002);
+    EXPECT_LT(t1_last, 0.002);
+    // Settled: every body at rest at the end of the settling (kinetic damping).
+    EXPECT_LT(r.final_speed, 0.01);
   }
 }

@@ -27,7 +27,9 @@ const char* kRunHelp =
     "and DIR/channels_isomme.csv: the same record under ISO-MME-style 16-character channel\n"
     "codes (hbm/injury/isomme.hpp; README \"ISO-MME channel export\"), each mapped channel raw\n"
     "(filter letter 0) and filtered with its regulation class (A CFC 1000, B 600, C 180, D 60)\n"
-    "when the communication step allows it (a rate above 4.155 CFC).\n"
+    "when the communication step allows it (a rate above 4.155 CFC); and DIR/fmu.log: every\n"
+    "message of the FMU (with posture maintenance the initial state, logInitialState: the\n"
+    "settling and the actuators' held torques per joint).\n"
     "Prints the peak absolute value of every output with its time, the wall time and the\n"
     "real-time factor (simulated time / wall time). The case file (JSON):\n"
     "  fmu          path of the .fmu, relative to the case file\n"
@@ -110,11 +112,15 @@ int run_command(const std::vector<std::string>& args) {
   const master::LoadCase lc = master::read_load_case(case_file, fmu_override);
   const master::Fmu fmu(lc.fmu);
   master::RunOptions opt = master::prepare_run(lc, fmu.description());
-  opt.log = [](const master::LogMessage& m) {
-    if (m.status == fmi2OK) return;
-    std::fprintf(stderr, "[%s] %s %s: %s\n", m.instance_name.c_str(),
-                 std::string(master::to_string(m.status)).c_str(), m.category.c_str(),
-                 m.message.c_str());
+  // Every FMU message goes to DIR/fmu.log (the initial state among them, logInitialState);
+  // warnings and errors also to stderr.
+  std::string fmu_log;
+  opt.log = [&fmu_log](const master::LogMessage& m) {
+    const std::string line = "[" + m.instance_name + "] " +
+                             std::string(master::to_string(m.status)) + " " + m.category + ": " +
+                             m.message + "\n";
+    fmu_log += line;
+    if (m.status != fmi2OK) std::fputs(line.c_str(), stderr);
   };
   ProgressBar bar(isatty(STDERR_FILENO) != 0);
   opt.progress = [&](double t, double stop) { bar.update(t, opt.start_time, stop); };
@@ -128,6 +134,13 @@ int run_command(const std::vector<std::string>& args) {
     throw;
   }
   bar.finish();
+  const std::filesystem::path log_file = std::filesystem::path(out_dir) / "fmu.log";
+  {
+    std::ofstream f(log_file, std::ios::binary);
+    f << fmu_log;
+    f.close();
+    if (!f) throw std::runtime_error("cannot write " + log_file.string());
+  }
   const std::filesystem::path csv = std::filesystem::path(out_dir) / "channels.csv";
   master::write_csv(rec, csv);
   const injury::IsoMmeRecord iso = injury::isomme_export(rec.names, rec.time, rec.values);
@@ -156,6 +169,7 @@ int run_command(const std::vector<std::string>& args) {
   std::printf("wall time %.3g s, real-time factor %.3g (simulated %g s / wall time)\n",
               rec.wall_time, rec.wall_time > 0.0 ? span / rec.wall_time : INFINITY, span);
   std::printf("wrote %s\n", csv.string().c_str());
+  std::printf("wrote %s (the FMU's messages)\n", log_file.string().c_str());
   std::printf("wrote %s (%zu ISO-MME channels)\n", iso_csv.string().c_str(), iso.columns.size());
   for (const std::string& n : iso.notes) std::printf("  note: %s\n", n.c_str());
   return 0;

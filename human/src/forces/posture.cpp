@@ -1,6 +1,9 @@
 #include "hbm/forces/posture.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Eigenvalues>
 #include <stdexcept>
 
 #include "hbm/forces/joint_resistance.hpp"
@@ -45,6 +48,33 @@ PostureActuators::PostureActuators(const Model& model, const std::vector<std::st
     body_.push_back(b);
     qr_.push_back(qr);
     vr_.push_back(vr);
+    // The child body's own rotational inertia: its largest principal moment about its centre of
+    // mass, about which it turns when its translations are free.
+    const Mat3 Ic = model.inertia[k].inertia_about_com();
+    inertia_.push_back(
+        std::max(Eigen::SelfAdjointEigenSolver<Mat3>(Ic).eigenvalues().maxCoeff(), 0.0));
+  }
+  set_lock_stiffness(std::vector<double>(body_.size(), lock_stiffness));
+}
+
+void PostureActuators::set_lock_stiffness(const std::vector<double>& k) {
+  if (k.size() != body_.size())
+    throw std::invalid_argument("posture actuators: " + std::to_string(k.size()) +
+                                " lock stiffnesses for " + std::to_string(body_.size()) +
+                                " joints");
+  k_joint_.clear();
+  d_joint_.clear();
+  for (size_t i = 0; i < k.size(); ++i) {
+    if (!(k[i] >= k_lock_) || !std::isfinite(k[i]))
+      throw std::invalid_argument("posture actuators: lock stiffness of '" + joints_[i] +
+                                  "' = " + std::to_string(k[i]) +
+                                  " N m/rad, must be finite and >= " + std::to_string(k_lock_));
+    k_joint_.push_back(k[i]);
+    // The lock's damping: the configured value, at most critical for the child body's own
+    // inertia: a light vertebra between two locks (C1: about 2e-5 kg m^2) would otherwise be
+    // overdamped many times over, a stiff mode that makes the explicit integrator take
+    // microsecond steps.
+    d_joint_.push_back(std::min(d_lock_, 2.0 * std::sqrt(k[i] * inertia_[i])));
   }
 }
 
@@ -79,7 +109,7 @@ std::vector<Eigen::Vector3d> PostureActuators::lock_torques(const Eigen::VectorX
     // phi: the rotation from the locked orientation to the current one, in the body frame.
     const Quat rel = quat(s.lock[i]).conjugate() * quat(q.segment<4>(qr_[i]));
     const Vec3 phi = rotation_vector(rel);
-    out[i] = -k_lock_ * phi - d_lock_ * v.segment<3>(vr_[i]);
+    out[i] = -k_joint_[i] * phi - d_joint_[i] * v.segment<3>(vr_[i]);
   }
   return out;
 }
@@ -89,11 +119,18 @@ void PostureActuators::activate(const Model& model, const Eigen::VectorXd& q, do
   s.torque = lock_torques(q, Eigen::VectorXd::Zero(model.nv), s);
   s.lock.clear();
   for (size_t i = 0; i < body_.size(); ++i) s.lock.push_back(q.segment<4>(qr_[i]));
-  // Subtree masses and centres (base coordinates) at q.
+  s.stiffness = postural_stiffness(model, q, g);
+  s.phase = PosturePhase::Active;
+}
+
+std::vector<double> PostureActuators::postural_stiffness(const Model& model,
+                                                         const Eigen::VectorXd& q, double g) const {
+  // Subtree masses and first moments (base coordinates) at q, and the whole body's.
   Data d(model);
   forward_kinematics(model, d, q);
-  std::vector<double> mass(static_cast<size_t>(model.nbodies), 0.0);
-  std::vector<Vec3> moment(static_cast<size_t>(model.nbodies), Vec3::Zero());  // kg m
+  const auto nb = static_cast<size_t>(model.nbodies);
+  std::vector<double> mass(nb, 0.0);
+  std::vector<Vec3> moment(nb, Vec3::Zero());  // kg m
   for (int b = model.nbodies - 1; b >= 0; --b) {
     const auto k = static_cast<size_t>(b);
     const Inertia& I = model.inertia[k];
@@ -105,30 +142,53 @@ void PostureActuators::activate(const Model& model, const Eigen::VectorXd& q, do
       moment[static_cast<size_t>(p)] += moment[k];
     }
   }
-  // G_u = M_u g max(h_u, 0): the gravitational destabilising stiffness of actuated joint u's
-  // load; a pair of actuated joints on one path couples through the upper one's G. K_i = alpha
-  // times the row sum of that matrix (Gershgorin: K - G positive definite for alpha > 1).
+  // G_u = g max(0, M_s h_s, M_c h_c): the gravitational destabilising stiffness of actuated joint
+  // u, from the side of the joint that stands above it: the subtree s (the spine's joints carry
+  // what is above them) or its complement c, the rest of the body (a hip carries the pelvis and
+  // the trunk, which balance on the thighs; the leg below it hangs or lies on the seat).
   std::vector<double> G(body_.size(), 0.0);
+  std::vector<bool> upward(body_.size(), true);  // the load is the subtree (else the complement)
   for (size_t i = 0; i < body_.size(); ++i) {
     const auto k = static_cast<size_t>(body_[i]);
-    if (mass[k] <= 0.0) continue;
-    const double h = moment[k].z() / mass[k] - d.p_base[k].z();
-    G[i] = mass[k] * g * std::max(h, 0.0);
+    const double z = d.p_base[k].z();
+    const double gs = mass[k] * g * (mass[k] > 0.0 ? moment[k].z() / mass[k] - z : 0.0);
+    const double mc = mass[0] - mass[k];
+    const double gc = mc > 0.0 ? mc * g * ((moment[0].z() - moment[k].z()) / mc - z) : 0.0;
+    G[i] = std::max({0.0, gs, gc});
+    upward[i] = gs >= gc;
   }
   const auto descends = [&](int b, int a) {  // b is a descendant of a (or a itself)
     for (int x = b; x >= 0; x = model.parent[static_cast<size_t>(x)])
       if (x == a) return true;
     return false;
   };
-  s.stiffness.assign(body_.size(), 0.0);
-  for (size_t i = 0; i < body_.size(); ++i)
+  // Whether the load of joint i contains the load of joint k: k's subtree lies in i's subtree
+  // (both upward: k above i on its path) or in i's complement (i downward: the two subtrees are
+  // disjoint). Two complements (the two hips) overlap without nesting.
+  const auto contains = [&](size_t i, size_t k) {
+    if (!upward[k]) return false;
+    if (upward[i]) return descends(body_[k], body_[i]);
+    return !descends(body_[k], body_[i]) && !descends(body_[i], body_[k]);
+  };
+  // K_i = alpha sum_k G_ik (Gershgorin: K - G is then diagonally dominant, hence positive
+  // definite, for alpha > 1), G_ii = G_i and a pair coupling through the load they share: the
+  // contained one's, or the smaller of two overlapping complements.
+  std::vector<double> K(body_.size(), 0.0);
+  for (size_t i = 0; i < body_.size(); ++i) {
+    K[i] = kStiffnessRatio * G[i];
     for (size_t k = 0; k < body_.size(); ++k) {
-      if (descends(body_[k], body_[i]))
-        s.stiffness[i] += kStiffnessRatio * G[k];  // k above (or i itself): k's load
-      else if (descends(body_[i], body_[k]))
-        s.stiffness[i] += kStiffnessRatio * G[i];  // k below: the pair couples through i's load
+      if (k == i) continue;
+      double gik = 0.0;
+      if (contains(i, k))
+        gik = G[k];
+      else if (contains(k, i))
+        gik = G[i];
+      else if (!upward[i] && !upward[k])
+        gik = std::min(G[i], G[k]);
+      K[i] += kStiffnessRatio * gik;
     }
-  s.phase = PosturePhase::Active;
+  }
+  return K;
 }
 
 void PostureActuators::add_generalized_forces(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
@@ -146,8 +206,12 @@ void PostureActuators::add_generalized_forces(const Eigen::VectorXd& q, const Ei
   for (size_t i = 0; i < body_.size(); ++i) {
     const Eigen::Vector3d& t0 = s.torque[i];
     if (!s.stiffness.empty() && s.stiffness[i] > 0.0) {
+      // -K phi_s tanh(|phi| / phi_s) phi / |phi|: -K phi for small phi, at most K phi_s.
       const Quat rel = quat(s.lock[i]).conjugate() * quat(q.segment<4>(qr_[i]));
-      tau.segment<3>(vr_[i]) -= s.stiffness[i] * rotation_vector(rel);
+      const Vec3 phi = rotation_vector(rel);
+      const double a = phi.norm();
+      const double g = a < 1e-12 ? 1.0 : kShortRange * std::tanh(a / kShortRange) / a;
+      tau.segment<3>(vr_[i]) -= s.stiffness[i] * g * phi;
     }
     const double n = t0.norm();
     if (n == 0.0) continue;

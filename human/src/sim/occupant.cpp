@@ -409,6 +409,10 @@ OccupantModel::OccupantModel(const OccupantConfig& config,
     // seat's skin contact (order 1e5 N/m) in translation, and for its ~5 kg m^2 in rotation.
     posture_.set_settle_damping(2000.0 * config_.body_size.mass / 75.7,
                                 50.0 * config_.body_size.mass / 75.7);
+    // The locks no softer than the actuators' postural stiffness (forces/posture.hpp).
+    auto k = posture_.postural_stiffness(model_, q0_, config_.gravity);
+    for (double& x : k) x = std::max(x, pm.lock_stiffness);
+    posture_.set_lock_stiffness(k);
   }
   // Chest deflection gauges: the mid-sternum and the four THOR points, against T10.
   t10_ = model_.body_index("T10");
@@ -852,7 +856,24 @@ void OccupantSimulation::settle() {
   const double T = om.config().posture_maintenance.settle_time;
   const double step = 0.005;  // s, the histories' update interval while settling
   try {
-    for (int i = 1; i * step < T + 0.5 * step; ++i) advance_to(std::min(T, i * step));
+    // Kinetic damping (dynamic relaxation; Cundall 1976, Underwood 1983): whenever the kinetic
+    // energy has passed a peak, every velocity is set to zero. The motion towards rest is kept,
+    // the oscillation about it removed, so slow modes (the free arms swinging from the shoulders)
+    // come to rest within the settling time without a damping that would slow their approach.
+    double ke_prev = 0.0;
+    for (int i = 1; i * step < T + 0.5 * step; ++i) {
+      advance_to(std::min(T, i * step));
+      Eigen::VectorXd q = Eigen::Map<const VectorXd>(state_.y.data(), m.nq);
+      normalize_configuration(m, q);
+      const Eigen::VectorXd v = Eigen::Map<const VectorXd>(state_.y.data() + m.nq, m.nv);
+      forward_kinematics(m, impl_->data, q, v);
+      double ke = kinetic_energy(m, impl_->data);
+      if (ke < ke_prev) {
+        std::fill_n(state_.y.begin() + m.nq, m.nv, 0.0);
+        ke = 0.0;
+      }
+      ke_prev = ke;
+    }
   } catch (const OccupantError& e) {
     throw OccupantError(std::string("posture maintenance: settling failed: ") + e.what());
   }

@@ -145,6 +145,9 @@ inline constexpr LogCategory kLogCategories[] = {
     {"logStatusError", "fmi2Error messages (illegal calls, refused values, failures)"},
     {"logStatusFatal", "fmi2Fatal messages"},
     {"logCalls", "every fmi2 function call, with its arguments"},
+    {"logInitialState",
+     "the initial state at fmi2ExitInitializationMode with posture maintenance (fmi2OK): the "
+     "settling's H-point move and last motion, the actuators' held torques per joint"},
     {"logAll", "all of the above"},
 };
 

@@ -26,15 +26,31 @@
 // over the neck, the trunk over the hips), and the body drifts from it within tenths of a second
 // (measured: the head 8 cm forward in 0.5 s). Muscles do resist a change of length (short-range
 // stiffness, reflexes); here each actuated joint adds
-//   tau_p = -K_i phi,  K_i = alpha sum_k G_ik,  G_ik = G_u(i,k) if i and k lie on one path
-// phi the rotation vector from the held posture (body frame); G_u = M_u g max(h_u, 0) the
-// gravitational destabilising stiffness of actuated joint u's load (M_u the mass it carries, its
-// subtree; h_u the height of that mass's centre above the joint in the held posture; a load that
-// hangs gives none); u(i,k) the upper joint of the pair. G approximates the Hessian of the
-// gravitational potential of a chain of inverted pendulums (the spine: 25 joints in series), and
-// alpha = 1.5 times its row sums makes K - G diagonally dominant (Gershgorin), hence the held
-// posture stable, however long the chain. (Per joint alpha M g h alone was measured too weak for
-// the neck's 8 joints in series: the head fell forward.)
+//   tau_p = -K_i phi_s tanh(|phi| / phi_s) phi / |phi|      (= -K_i phi for |phi| << phi_s)
+//   K_i = alpha sum_k G_ik
+// phi the rotation vector from the held posture (body frame). G is the gravitational
+// destabilising stiffness of the chain: G_u = g max(0, M_s h_s, M_c h_c) for actuated joint u,
+// from the side of the joint that stands above it: its subtree s (a spine joint carries what is
+// above it) or the complement c, the rest of the body (a hip carries the pelvis and the trunk,
+// which balance on the thighs, while the leg below it lies on the seat); M the mass of that side,
+// h the height of its centre above the joint in the held posture. A pair of joints couples
+// through the load they share (G_ik = G of the load contained in the other's; for two
+// complements, the smaller). G approximates the Hessian of the gravitational potential of a chain
+// of inverted pendulums (the spine: 25 joints in series), so that K - G is diagonally dominant
+// (Gershgorin), hence the held posture stable, for any alpha > 1.
+//   alpha = 15: stability alone (alpha = 1.5 was tried) left the trunk so soft that a 1 N m
+//   change of the harness's pull, as its straps slid over the shoulders, moved the head by
+//   centimetres. With alpha = 15 the trunk's driving-point stiffness at T8 with the pelvis held
+//   (the series stiffness of the joints from T8 to S1, over the square of T8's height above S1)
+//   is a few N/mm (test PostureActuators.TrunkStiffnessIsBelowTheActiveTrunk): below the
+//   14.5 N/mm that Gardner-Morse & Stokes (2001, J Biomech 34:457) measured with a 20 %-of-
+//   maximum extension preload, as a relaxed sitter's should be.
+//   phi_s = 0.002 rad: active muscle shows its short-range stiffness over a small stretch only,
+//   beyond which its force yields (Rack & Westbury 1974); 0.002 rad, a 0.1 mm stretch at a 5 cm
+//   moment arm, is this project's assumption, chosen so that the stiffness holds the posture
+//   against small disturbances (at rest the joints stay within a fraction of a milliradian) but
+//   adds little in a crash: at most K_i phi_s, about 20 N m at the lowest lumbar joint and 1 to
+//   3 N m in the neck (50M).
 //
 // LOCKED JOINTS (the static simulation, before t = 0). While settling, each actuated joint is held
 // at its initial rotation by a stiff spring-damper on its rotation vector,
@@ -42,7 +58,11 @@
 // (joint frame), and every joint's translations stay free (so that the spine's translational
 // resistance finds its own equilibrium: the paper's "initial compression" of the neck). When the
 // body has come to rest, the locks' torques are the torques the muscles must hold: they become
-// the actuators' tau_0.
+// the actuators' tau_0. K_i = max(K_lock, the postural stiffness K_i at the initial posture)
+// (OccupantModel): a lock no softer than the actuator that replaces it, so that what settles
+// against the locks (the belts sliding over the shoulders, the seat's skin) is in equilibrium with
+// a body as stiff as the one that continues; D_i = min(D_lock, 2 sqrt(K_i I_i)), at most critical
+// for the child body's own inertia I_i.
 #pragma once
 
 #include <string>
@@ -94,6 +114,11 @@ class PostureActuators {
   /// translation rate (N s/m) and c_ang on its angular velocity (N m s/rad): the settling is a
   /// dynamic relaxation, so it comes to rest sooner.
   void set_settle_damping(double c_lin, double c_ang);
+  /// Per-joint lock stiffnesses (N m/rad, PostureActuators order), each at least the constructor's
+  /// lock_stiffness (which all joints have by default). A lock's damping is the constructor's
+  /// lock_damping, at most critical for the joint's child body (its own largest principal moment
+  /// of inertia about its centre of mass). Throws std::invalid_argument for a wrong size or value.
+  void set_lock_stiffness(const std::vector<double>& k);
 
   int size() const { return static_cast<int>(body_.size()); }
   const std::vector<std::string>& joints() const { return joints_; }
@@ -111,13 +136,21 @@ class PostureActuators {
   /// torques, the held posture = q's rotations, the postural stiffness from the model's masses at
   /// q under gravity g (m/s^2) along the model's -z (see the header comment).
   void activate(const Model& model, const Eigen::VectorXd& q, double g, PostureState& s) const;
-  static constexpr double kStiffnessRatio = 1.5;  // alpha (1)
+  /// The postural stiffness K_i (N m/rad) per actuated joint at the configuration q under gravity
+  /// g (m/s^2, along the model's -z); see the header comment.
+  std::vector<double> postural_stiffness(const Model& model, const Eigen::VectorXd& q,
+                                         double g) const;
+  static constexpr double kStiffnessRatio = 15.0;  // alpha (1), see the header comment
+  static constexpr double kShortRange = 0.002;     // rad, phi_s, see the header comment
 
  private:
   std::vector<std::string> joints_;
   std::vector<int> body_, qr_, vr_;  // per joint: body, first rotational q (quaternion w), v
   HillCurve curve_;
   double k_lock_ = 0.0, d_lock_ = 0.0;  // N m/rad, N m s/rad
+  std::vector<double> inertia_;         // kg m^2, per joint: the child's largest principal moment
+  std::vector<double> k_joint_;         // N m/rad, per joint: the lock's stiffness
+  std::vector<double> d_joint_;         // N m s/rad, per joint: the lock's damping
   double c_lin_ = 0.0, c_ang_ = 0.0;    // N s/m, N m s/rad: the root's damping while Locked
   bool root_free_ = false;              // the root body (index 0) is on a free joint
 };
