@@ -19,6 +19,9 @@ foreach(src IN LISTS HBM_UNIT_TESTS)
     add_dependencies(${name} hbm_fixture_fmus)
     target_compile_definitions(${name} PRIVATE HBM_FIXTURE_FMU_DIR="${HBM_FIXTURE_FMU_DIR}"
       HBM_FIXTURE_CASE_DIR="${HBM_FIXTURE_CASE_DIR}")
+  elseif(name STREQUAL "test_rating")
+    # The ISO/TS 18571 rating (validation/rating/); no human model.
+    target_link_libraries(${name} PRIVATE hbm_rating hbm_warnings GTest::gtest GTest::gtest_main)
   elseif(name MATCHES "^test_fmu")
     # The HumanBody FMU, driven through the master like any importer would (HBM_FMU_FILE).
     find_package(Threads REQUIRED)

@@ -1,6 +1,8 @@
 # The hbm command: a look at the model (hbm model) and load cases run through an FMU by the
 # master (hbm run, validation/master/).
 add_subdirectory(master)
+# The ISO/TS 18571 objective rating (validation/rating/).
+add_subdirectory(rating)
 add_executable(hbm cli/hbm.cpp cli/criteria_command.cpp cli/model_command.cpp cli/png_views.cpp
   cli/run_command.cpp)
 target_link_libraries(hbm PRIVATE hbm_human hbm_master hbm_warnings PNG::PNG)
