@@ -3,9 +3,9 @@
 add_subdirectory(master)
 # The ISO/TS 18571 objective rating (validation/rating/).
 add_subdirectory(rating)
-add_executable(hbm cli/hbm.cpp cli/criteria_command.cpp cli/model_command.cpp cli/png_views.cpp
-  cli/run_command.cpp)
-target_link_libraries(hbm PRIVATE hbm_human hbm_master hbm_warnings PNG::PNG)
+add_executable(hbm cli/hbm.cpp cli/criteria_command.cpp cli/csv.cpp cli/model_command.cpp
+  cli/png_views.cpp cli/rate_command.cpp cli/run_command.cpp)
+target_link_libraries(hbm PRIVATE hbm_human hbm_master hbm_rating hbm_warnings PNG::PNG)
 
 # The command as a user runs it.
 add_test(NAME hbm_model_json COMMAND hbm model --preset 50M --json)
@@ -107,3 +107,28 @@ hbm_run_refused(negative_mass "parameter mass = -1 kg must be > 0.*fmi2ExitIniti
 add_test(NAME hbm_run_rejects_unknown_option COMMAND hbm run ${hbm_cases}/ramp.json --outt x)
 set_tests_properties(hbm_run_rejects_unknown_option PROPERTIES LABELS "cli"
   PASS_REGULAR_EXPRESSION "unknown option '--outt'")
+
+# hbm rate on a half-sine reference (1 kHz, a comment line before the header) and a copy 5 ms
+# late: on the 10 kHz grid (1001 samples) the shift is 50 samples, EP = (200.2 - 50)/200.2, the
+# shifted curves coincide (EM = ES = 1).
+set(hbm_rate_dir ${PROJECT_SOURCE_DIR}/tests/fixtures/rating)
+set(hbm_rate_files ${hbm_rate_dir}/sim_half_sine_late_5ms.csv ${hbm_rate_dir}/ref_half_sine.csv)
+add_test(NAME hbm_rate_shifted_copy COMMAND hbm rate ${hbm_rate_files}
+  --sim-column impactor.force --ref-column force_N)
+set_tests_properties(hbm_rate_shifted_copy PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "1001 samples at 10000 Hz.*phase +EP 0.7502 +\\(shift 50 samples, 5 ms.*magnitude +EM 1.0000.*slope +ES 1.0000.*overall +R ")
+add_test(NAME hbm_rate_shifted_copy_json COMMAND hbm rate ${hbm_rate_files}
+  --sim-column impactor.force --ref-column force_N --json)
+set_tests_properties(hbm_rate_shifted_copy_json PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "\"shift_samples\": 50,.*\"phase\": 0.7502497.*\"grade\": \"")
+add_test(NAME hbm_rate_unknown_column COMMAND hbm rate ${hbm_rate_files}
+  --sim-column impactor.forse --ref-column force_N)
+set_tests_properties(hbm_rate_unknown_column PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "no column 'impactor.forse' \\(columns: time, impactor.force, other\\)")
+add_test(NAME hbm_rate_zero_reference COMMAND hbm rate ${hbm_rate_dir}/ref_half_sine.csv
+  ${hbm_rate_dir}/sim_half_sine_late_5ms.csv --sim-column force_N --ref-column other)
+set_tests_properties(hbm_rate_zero_reference PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "ref.y: constant \\(0\\) over the common interval.*ref: .*sim_half_sine_late_5ms.csv, columns 'time', 'other'")
+add_test(NAME hbm_rate_needs_columns COMMAND hbm rate ${hbm_rate_files})
+set_tests_properties(hbm_rate_needs_columns PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "needs --sim-column NAME")

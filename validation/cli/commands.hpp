@@ -22,4 +22,7 @@ int run_command(const std::vector<std::string>& args);
 /// hbm criteria CHANNELS.csv [--json]
 int criteria_command(const std::vector<std::string>& args);
 
+/// hbm rate SIM.csv REF.csv --sim-column NAME --ref-column NAME [--time-column NAME] [--json]
+int rate_command(const std::vector<std::string>& args);
+
 }  // namespace hbm::cli

@@ -1,10 +1,8 @@
 // hbm criteria channels.csv [--json]: injury criteria (hbm/injury/criteria.hpp) of a record
 // written by hbm run (column time, then FMI variable names), each channel filtered with the class
 // regulations apply.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -14,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "csv.hpp"
 #include "hbm/injury/criteria.hpp"
 #include "hbm/injury/filter.hpp"
 
@@ -40,64 +39,6 @@ const char* kCriteriaHelp =
     "A class too high for the record's sample rate (it needs a rate above 4.155 CFC) is not\n"
     "applied: the criterion is computed on the unfiltered channel and a note says so.\n"
     "--json prints one JSON object, otherwise a table.\n";
-
-struct Table {
-  std::vector<std::string> names;         // column names, in file order
-  std::vector<std::vector<double>> cols;  // values, per column
-  const std::vector<double>* col(const std::string& n) const {
-    for (size_t j = 0; j < names.size(); ++j)
-      if (names[j] == n) return &cols[j];
-    return nullptr;
-  }
-};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  size_t a = 0;
-  while (true) {
-    const size_t b = line.find(',', a);
-    out.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
-    if (b == std::string::npos) break;
-    a = b + 1;
-  }
-  for (auto& s : out) {
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\r' || s.back() == '\t')) s.pop_back();
-    size_t k = 0;
-    while (k < s.size() && (s[k] == ' ' || s[k] == '\t')) ++k;
-    s.erase(0, k);
-  }
-  return out;
-}
-
-Table read_csv(const std::string& file) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw std::runtime_error(file + ": cannot open the file");
-  Table t;
-  std::string line;
-  if (!std::getline(f, line)) throw std::runtime_error(file + ": empty file (no header row)");
-  t.names = split(line);
-  t.cols.resize(t.names.size());
-  size_t row = 1;
-  while (std::getline(f, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> fields = split(line);
-    if (fields.size() != t.names.size())
-      throw std::runtime_error(file + ": row " + std::to_string(row) + " has " +
-                               std::to_string(fields.size()) + " fields, the header " +
-                               std::to_string(t.names.size()));
-    for (size_t j = 0; j < fields.size(); ++j) {
-      const std::string& s = fields[j];
-      double v = 0.0;
-      const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v))
-        throw std::runtime_error(file + ": row " + std::to_string(row) + ", column '" + t.names[j] +
-                                 "': bad number '" + s + "'");
-      t.cols[j].push_back(v);
-    }
-  }
-  return t;
-}
 
 // The channels of one record, filtered on demand.
 class Channels {

@@ -19,6 +19,8 @@ void usage(std::FILE* out) {
       "          (hbm run CASE.json --out DIR; hbm run --help)\n"
       "  criteria injury criteria of a channels.csv (HIC, Nij, VC, NIC, ...), filtered\n"
       "          as regulations do (hbm criteria channels.csv [--json]; hbm criteria --help)\n"
+      "  rate    ISO/TS 18571 rating of a simulated curve against a reference\n"
+      "          (hbm rate SIM.csv REF.csv --sim-column NAME --ref-column NAME [--json])\n"
       "  help    this text\n",
       out);
 }
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     if (cmd == "model") return hbm::cli::model_command(args);
     if (cmd == "run") return hbm::cli::run_command(args);
     if (cmd == "criteria") return hbm::cli::criteria_command(args);
+    if (cmd == "rate") return hbm::cli::rate_command(args);
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
       usage(stdout);
       return 0;

@@ -136,6 +136,8 @@ Shifted apply_shift(std::span<const double> c, std::span<const double> t, int n)
 /// min(D(i-1, j-1), D(i-1, j), D(i, j-1)) (symmetric1), the path from (0, 0) to (M-1, M-1) traced
 /// back from the end, ties preferring the diagonal, then (i-1, j), then (i, j-1). Returns the
 /// warped curves cw_k = c[i_k], tw_k = t[j_k] along the path (same length, >= M).
+/// Cost: time M (2 window + 1); memory one byte per band cell for the trace-back, about 0.2 N^2
+/// bytes in rate() (1.8 MB for a 0.3 s curve at 10 kHz, 180 MB for 3 s).
 struct Warped {
   std::vector<double> c, t;  // the curves' unit
 };
