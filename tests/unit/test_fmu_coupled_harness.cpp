@@ -42,6 +42,11 @@ TEST(FmuCoupledHarness, TheMastersBeltsReproduceTheInternalHarness) {
   // The internal harness at the coupled case's step.
   LoadCase internal = read_load_case(kCases / "nbdl_15g_frontal.json", HBM_FMU_FILE);
   internal.step = step;
+  // Both without posture maintenance (the shipped case settles first; the coupled case does not):
+  // what is compared is the harness.
+  std::erase_if(internal.parameters,
+                [](const auto& p) { return p.first == "posture_maintenance"; });
+  internal.parameters.emplace_back("posture_maintenance", std::string("off"));
   std::vector<std::string> outputs = {"head.cg.pos.x"};
   for (const std::string& s : kStraps) outputs.push_back("belt." + s + ".force");
   internal.outputs = outputs;

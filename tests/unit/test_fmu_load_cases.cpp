@@ -61,8 +61,23 @@ TEST(FmuLoadCases, NbdlHarnessCarriesTheBodyOnTheRigidSeat) {
   // No skin node passes through the seat by more than 30 mm; the seat does carry the body.
   EXPECT_LT(max_abs(r.channel("contact.max_penetration")), 0.03);
   EXPECT_GT(max_abs(r.channel("seat.cushion.force.z")), 500.0);
-  // At t = 0 the body just touches the fitted seat: no penetration, no contact force yet.
-  EXPECT_EQ(r.channel("contact.max_penetration").front(), 0.0);
+  // At t = 0 the body is settled in its seat (posture maintenance): the cushion carries most of
+  // the 75.7 kg body (the legs hang, the straps hold some).
+  EXPECT_GT(r.channel("contact.max_penetration").front(), 0.003);
+  EXPECT_GT(std::abs(r.channel("seat.cushion.force.z").front()), 0.5 * 75.7 * 9.81);
+  EXPECT_LT(std::abs(r.channel("seat.cushion.force.z").front()), 1.1 * 75.7 * 9.81);
+  // And at rest (issue 7): before the pulse begins (the sled is below 0.13 g until 20 ms), head
+  // and T1 read 1 g within 0.2 g. Measured 0.02 g; without posture maintenance the body drops
+  // into the fitted seat at t = 0 and reads 1 g off.
+  double dev = 0.0;  // m/s^2
+  for (size_t i = 0; i < r.time.size() && r.time[i] <= 0.02 + 1e-12; ++i)
+    for (const char* a : {"head.cg.acc", "t1.acc"}) {
+      const std::string n(a);
+      const double m =
+          std::hypot(r.channel(n + ".x")[i], r.channel(n + ".y")[i], r.channel(n + ".z")[i]);
+      dev = std::max(dev, std::abs(m - 9.81));
+    }
+  EXPECT_LT(dev, 0.2 * 9.81);
   // The sled pulse throws the head forward (J211 x forward) and flexes it.
   const auto& hx = r.channel("head.cg.pos.x");
   EXPECT_GT(*std::max_element(hx.begin(), hx.end()) - hx.front(), 0.1);
