@@ -4,8 +4,12 @@ add_subdirectory(master)
 # The ISO/TS 18571 objective rating (validation/rating/).
 add_subdirectory(rating)
 add_executable(hbm cli/hbm.cpp cli/criteria_command.cpp cli/csv.cpp cli/model_command.cpp
-  cli/png_views.cpp cli/rate_command.cpp cli/run_command.cpp)
+  cli/plot_png.cpp cli/png_views.cpp cli/rate_command.cpp cli/run_command.cpp
+  cli/validate_command.cpp)
 target_link_libraries(hbm PRIVATE hbm_human hbm_master hbm_rating hbm_warnings PNG::PNG)
+# hbm validate finds its case and the volunteer data in the source tree's validation/ (never in
+# ../shared), and writes its report to validation/report/ by default.
+target_compile_definitions(hbm PRIVATE HBM_VALIDATION_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # The command as a user runs it.
 add_test(NAME hbm_model_json COMMAND hbm model --preset 50M --json)
@@ -132,3 +136,43 @@ set_tests_properties(hbm_rate_zero_reference PROPERTIES LABELS "cli"
 add_test(NAME hbm_rate_needs_columns COMMAND hbm rate ${hbm_rate_files})
 set_tests_properties(hbm_rate_needs_columns PROPERTIES LABELS "cli"
   PASS_REGULAR_EXPRESSION "needs --sim-column NAME")
+
+# hbm validate on fixed channels (tests/fixtures/validate/, written by make_channels.py there):
+# the volunteer mean itself, put back into the model's channels (J211, SI), rates 1 on every
+# channel (the conversion round trip); a copy with the head x displacement scaled by 0.7 rates
+# lower on that channel only.
+set(hbm_validate_dir ${PROJECT_SOURCE_DIR}/tests/fixtures/validate)
+set(hbm_validate_mean_out ${CMAKE_CURRENT_BINARY_DIR}/validate_mean)
+set(hbm_r1 " +1\\.0000 +1\\.0000 +1\\.0000 +1\\.0000 +1\\.0000 excellent ")
+add_test(NAME hbm_validate_volunteer_mean COMMAND hbm validate
+  --channels-from ${hbm_validate_dir}/channels_volunteer_mean.csv --out ${hbm_validate_mean_out})
+set_tests_properties(hbm_validate_volunteer_mean PROPERTIES LABELS "cli"
+  FIXTURES_SETUP hbm_validate_mean_out
+  PASS_REGULAR_EXPRESSION "0 to 299 ms.*head_x_disp${hbm_r1}.*head_z_disp${hbm_r1}.*head_y_rotation${hbm_r1}.*head_x_accel${hbm_r1}.*t1_x_disp${hbm_r1}.*5 of 5 channels reach the median volunteer")
+add_test(NAME hbm_validate_volunteer_mean_report COMMAND ${CMAKE_COMMAND}
+  -DDIR=${hbm_validate_mean_out} -P ${hbm_validate_dir}/check_report.cmake)
+set_tests_properties(hbm_validate_volunteer_mean_report PROPERTIES LABELS "cli"
+  FIXTURES_REQUIRED hbm_validate_mean_out)
+add_test(NAME hbm_validate_scaled_channel COMMAND hbm validate
+  --channels-from ${hbm_validate_dir}/channels_head_x_disp_scaled.csv
+  --out ${CMAKE_CURRENT_BINARY_DIR}/validate_scaled)
+set_tests_properties(hbm_validate_scaled_channel PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "head_x_disp +[01]\\.[0-9]+ +[01]\\.[0-9]+ +0\\.[0-9]+ +[01]\\.[0-9]+ +0\\.[0-9]+ .*head_z_disp${hbm_r1}.*4 of 5 channels reach")
+add_test(NAME hbm_validate_json COMMAND hbm validate --json
+  --channels-from ${hbm_validate_dir}/channels_volunteer_mean.csv
+  --out ${CMAKE_CURRENT_BINARY_DIR}/validate_json)
+set_tests_properties(hbm_validate_json PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "\"goals_met\": 5,.*\"channel\": \"head_x_disp\",.*\"model\": {.*\"grade\": \"excellent\".*\"volunteers\": {.*\"pid_1635\": {.*\"volunteer_median_overall\": 0\\.[0-9]+,.*\"goal_met\": true")
+add_test(NAME hbm_validate_missing_channel COMMAND hbm validate
+  --channels-from ${hbm_rate_dir}/ref_half_sine.csv --out ${CMAKE_CURRENT_BINARY_DIR}/validate_bad)
+set_tests_properties(hbm_validate_missing_channel PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "ref_half_sine.csv: no column 'head.cg.pos.x' \\(columns: time, force_N")
+add_test(NAME hbm_validate_rejects_unknown_option COMMAND hbm validate --channels x.csv --json)
+set_tests_properties(hbm_validate_rejects_unknown_option PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "unknown option or argument '--channels'")
+# The whole case: runs nbdl_15g_frontal.json (about 75 s) and rates it.
+add_test(NAME hbm_validate_nbdl_15g_frontal COMMAND hbm validate
+  --out ${CMAKE_CURRENT_BINARY_DIR}/validate_nbdl --fmu ${PROJECT_BINARY_DIR}/HumanBody.fmu)
+set_tests_properties(hbm_validate_nbdl_15g_frontal PROPERTIES LABELS "cli;loadcase"
+  PASS_REGULAR_EXPRESSION "head_x_disp .*t1_x_disp .*of 5 channels reach the median volunteer"
+  FAIL_REGULAR_EXPRESSION "nan|inf")

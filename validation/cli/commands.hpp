@@ -1,6 +1,8 @@
 // The hbm subcommands.
 #pragma once
 
+#include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +20,15 @@ int model_command(const std::vector<std::string>& args);
 
 /// hbm run CASE.json --out DIR
 int run_command(const std::vector<std::string>& args);
+
+/// The work of hbm run: the load case through its FMU (fmu_override: another .fmu, or empty),
+/// writes out_dir/channels.csv, channels_isomme.csv and fmu.log, prints the summary (peaks, wall
+/// time, the files written) to `report`. Returns the path of channels.csv.
+std::filesystem::path run_case(const std::string& case_file, const std::string& out_dir,
+                               const std::string& fmu_override, std::FILE* report);
+
+/// hbm validate [--out DIR] [--json] [--channels-from CHANNELS.csv] [--fmu FILE]
+int validate_command(const std::vector<std::string>& args);
 
 /// hbm criteria CHANNELS.csv [--json]
 int criteria_command(const std::vector<std::string>& args);

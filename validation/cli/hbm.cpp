@@ -21,6 +21,8 @@ void usage(std::FILE* out) {
       "          as regulations do (hbm criteria channels.csv [--json]; hbm criteria --help)\n"
       "  rate    ISO/TS 18571 rating of a simulated curve against a reference\n"
       "          (hbm rate SIM.csv REF.csv --sim-column NAME --ref-column NAME [--json])\n"
+      "  validate the NBDL 15 g frontal case rated against the volunteers (ISO/TS 18571),\n"
+      "          written to validation/report/report.md (hbm validate --help)\n"
       "  help    this text\n",
       out);
 }
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
     if (cmd == "run") return hbm::cli::run_command(args);
     if (cmd == "criteria") return hbm::cli::criteria_command(args);
     if (cmd == "rate") return hbm::cli::rate_command(args);
+    if (cmd == "validate") return hbm::cli::validate_command(args);
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
       usage(stdout);
       return 0;

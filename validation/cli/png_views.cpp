@@ -87,6 +87,29 @@ void draw(Image& img, const View& view, const skin::SkinMesh& mesh,
 
 }  // namespace
 
+void write_rgb_png(int w, int h, const std::vector<unsigned char>& rgb,
+                   const std::filesystem::path& path) {
+  std::FILE* f = std::fopen(path.string().c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot open " + path.string() + " for writing");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(f);
+    throw std::runtime_error("libpng failed writing " + path.string());
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < h; ++y)
+    png_write_row(png, rgb.data() + static_cast<size_t>(y) * static_cast<size_t>(w) * 3);
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  if (std::fclose(f) != 0) throw std::runtime_error("error closing " + path.string());
+}
+
 void write_views_png(const skin::SkinMesh& mesh, const std::vector<Vec3>& markers,
                      const std::filesystem::path& path) {
   Image img;
@@ -103,25 +126,7 @@ void write_views_png(const skin::SkinMesh& mesh, const std::vector<Vec3>& marker
   draw(img, View{Vec3::UnitY(), Vec3::UnitZ(), Vec3::UnitX(), kPanel}, mesh, markers, scale,
        centre);
 
-  std::FILE* f = std::fopen(path.string().c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot open " + path.string() + " for writing");
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info || setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    std::fclose(f);
-    throw std::runtime_error("libpng failed writing " + path.string());
-  }
-  png_init_io(png, f);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(img.w), static_cast<png_uint_32>(img.h), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < img.h; ++y)
-    png_write_row(png, img.rgb.data() + static_cast<size_t>(y) * static_cast<size_t>(img.w) * 3);
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  if (std::fclose(f) != 0) throw std::runtime_error("error closing " + path.string());
+  write_rgb_png(img.w, img.h, img.rgb, path);
 }
 
 }  // namespace hbm::cli

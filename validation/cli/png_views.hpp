@@ -9,6 +9,11 @@
 
 namespace hbm::cli {
 
+/// Writes `path` (PNG, 8-bit RGB) from w x h pixels, row-major, 3 bytes (R, G, B) per pixel,
+/// the first row the top. Throws std::runtime_error naming the path on failure.
+void write_rgb_png(int w, int h, const std::vector<unsigned char>& rgb,
+                   const std::filesystem::path& path);
+
 /// Writes `path` (PNG, 8-bit RGB): left the side view (seen from the subject's left, x to the
 /// right, z up), right the front view (seen from the front, the subject's left on the right).
 /// `markers` are drawn as red dots over the skin. Throws std::runtime_error naming the path on

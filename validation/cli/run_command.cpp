@@ -108,6 +108,12 @@ int run_command(const std::vector<std::string>& args) {
   if (case_file.empty()) throw UsageError("needs a load case file (hbm run CASE.json --out DIR)");
   if (out_dir.empty()) throw UsageError("needs --out DIR");
 
+  run_case(case_file, out_dir, fmu_override, stdout);
+  return 0;
+}
+
+std::filesystem::path run_case(const std::string& case_file, const std::string& out_dir,
+                               const std::string& fmu_override, std::FILE* report) {
   // Everything checked before anything runs.
   const master::LoadCase lc = master::read_load_case(case_file, fmu_override);
   const master::Fmu fmu(lc.fmu);
@@ -153,26 +159,27 @@ int run_command(const std::vector<std::string>& args) {
   }
 
   const double span = lc.stop_time - lc.start_time;
-  std::printf("%s: %s, %g to %g s, step %g s, %zu communication points\n", case_file.c_str(),
-              fmu.description().model_name.c_str(), lc.start_time, lc.stop_time, lc.step,
-              rec.time.size());
+  std::fprintf(report, "%s: %s, %g to %g s, step %g s, %zu communication points\n",
+               case_file.c_str(), fmu.description().model_name.c_str(), lc.start_time, lc.stop_time,
+               lc.step, rec.time.size());
   size_t width = 8;
   for (const auto& n : rec.names) width = std::max(width, n.size());
-  std::printf("peak absolute values:\n");
+  std::fprintf(report, "peak absolute values:\n");
   for (size_t j = 0; j < rec.names.size(); ++j) {
     size_t k = 0;
     for (size_t i = 1; i < rec.time.size(); ++i)
       if (std::fabs(rec.values[j][i]) > std::fabs(rec.values[j][k])) k = i;
-    std::printf("  %-*s %14.6g %-6s at t = %.6g s\n", static_cast<int>(width), rec.names[j].c_str(),
-                rec.values[j][k], rec.units[j].c_str(), rec.time[k]);
+    std::fprintf(report, "  %-*s %14.6g %-6s at t = %.6g s\n", static_cast<int>(width),
+                 rec.names[j].c_str(), rec.values[j][k], rec.units[j].c_str(), rec.time[k]);
   }
-  std::printf("wall time %.3g s, real-time factor %.3g (simulated %g s / wall time)\n",
-              rec.wall_time, rec.wall_time > 0.0 ? span / rec.wall_time : INFINITY, span);
-  std::printf("wrote %s\n", csv.string().c_str());
-  std::printf("wrote %s (the FMU's messages)\n", log_file.string().c_str());
-  std::printf("wrote %s (%zu ISO-MME channels)\n", iso_csv.string().c_str(), iso.columns.size());
-  for (const std::string& n : iso.notes) std::printf("  note: %s\n", n.c_str());
-  return 0;
+  std::fprintf(report, "wall time %.3g s, real-time factor %.3g (simulated %g s / wall time)\n",
+               rec.wall_time, rec.wall_time > 0.0 ? span / rec.wall_time : INFINITY, span);
+  std::fprintf(report, "wrote %s\n", csv.string().c_str());
+  std::fprintf(report, "wrote %s (the FMU's messages)\n", log_file.string().c_str());
+  std::fprintf(report, "wrote %s (%zu ISO-MME channels)\n", iso_csv.string().c_str(),
+               iso.columns.size());
+  for (const std::string& n : iso.notes) std::fprintf(report, "  note: %s\n", n.c_str());
+  return csv;
 }
 
 }  // namespace hbm::cli
