@@ -51,7 +51,7 @@ namespace {
 const char* kValidateHelp =
     "usage: hbm validate [--out DIR] [--json] [--channels-from CHANNELS.csv] [--fmu FILE]\n"
     "\n"
-    "Runs the NBDL 15 g frontal sled case (validation/cases/nbdl_15g_frontal.json, about 75 s)\n"
+    "Runs the NBDL 15 g frontal sled case (validation/cases/nbdl_15g_frontal.json, about 90 s)\n"
     "and rates five of its channels against the 7 volunteers (validation/data/nbdl_15g_frontal/)\n"
     "with the ISO/TS 18571 rating (as hbm rate): head CG x and z displacement, head rotation\n"
     "about y, head CG x acceleration, T1 x displacement, each converted to the data's frame and\n"
@@ -284,7 +284,7 @@ int validate_command(const std::vector<std::string>& args) {
     const std::filesystem::path summary = run_dir / "run.txt";
     std::FILE* f = std::fopen(summary.string().c_str(), "w");
     if (f == nullptr) throw std::runtime_error("cannot write " + summary.string());
-    std::fprintf(info, "running %s (about 75 s) ...\n", case_file.string().c_str());
+    std::fprintf(info, "running %s (about 90 s) ...\n", case_file.string().c_str());
     std::fflush(info);
     try {
       channels_csv = run_case(case_file.string(), run_dir.string(), fmu_override, f).string();
