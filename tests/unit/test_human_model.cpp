@@ -9,6 +9,7 @@
 #include "hbm/anthropometry/body_size.hpp"
 #include "hbm/anthropometry/deleva.hpp"
 #include "hbm/body/human.hpp"
+#include "hbm/body/shape.hpp"
 #include "hbm/data_dir.hpp"
 #include "hbm/forces/joint_resistance.hpp"
 #include "hbm/forces/joint_resistance_io.hpp"
@@ -249,14 +250,10 @@ TEST(HumanModel, HeavierHasMoreMassInEverySegment) {
   // Welded segments count with the body they are welded to (one rigid hand with its digits, one
   // rigid foot with its toes: the digit and toe segments, a few tens of grams each, are below the
   // integration grid's resolution on their own).
-  // Known gap, the neck's slices C2, C3 and C7 (tens of grams each): from 60 to 90 kg at this
-  // stature and sitting height the regressions raise the cervicale (ANSUR II: vertex to cervicale
-  // -0.28 mm per kg), so the C7/T1 joint rises 8.6 mm, the occipital condyles drop 1 mm and every
-  // cervical slice is 10 % thinner, while the skin's neck widens only where its circumference is
-  // fitted (mid-neck: C4..C6 grow): C7, the neck's base band, goes from 0.141 to 0.130 to
-  // 0.128 kg, C3 0.088, 0.086, 0.085, C2 0.091, 0.084, 0.083 (human/MODEL.md). They are checked
-  // with the head, as the head and neck segment of de Leva (1996).
-  const std::vector<std::string> neck = {"C2", "C3", "C7"};
+  // Every body (the neck's slices too since the spine's length no longer shortens with the mass,
+  // body::cervical_reference_body, and the head's boundary is the mandible's: build_human). At a
+  // finer step the order still breaks once: T2 loses 2.0 % from 64 to 72 kg (human/MODEL.md,
+  // "Mass with body size").
   auto welded = [](const std::string& n) {
     return n.find("thumb") != std::string::npos || n.find("fingers") != std::string::npos ||
            n.find("toes") != std::string::npos;
@@ -289,17 +286,48 @@ TEST(HumanModel, HeavierHasMoreMassInEverySegment) {
       const auto u = static_cast<size_t>(i);
       const std::string& name = a.model.body_name[u];
       if (a.model.inertia[u].m == 0.0 || welded(name)) continue;
-      if (std::find(neck.begin(), neck.end(), name) != neck.end()) {
-        EXPECT_GT(b.model.inertia[u].m, 0.0) << name;
-        continue;
-      }
       EXPECT_GT(rigid_mass(b, i), rigid_mass(a, i))
           << name << ", " << a.size.mass << " to " << b.size.mass << " kg";
       ++compared;
     }
-    EXPECT_EQ(compared, 46);  // 64 bodies less the ribcage frame, 12 digits, 2 toes, 3 slices
+    EXPECT_EQ(compared, 49);  // 64 bodies less the ribcage frame, 12 digits and 2 toes
     EXPECT_GT(head_and_neck(b), head_and_neck(a));
+    // The spine's length does not follow the mass: the C7/T1 joint at one height, and the skin's
+    // neck fitted to one length.
+    EXPECT_EQ(b.skeleton.joint.at("C7").z(), a.skeleton.joint.at("C7").z());
+    auto neck_length = [](const body::HumanBody& x) {
+      for (const auto& m : x.shape.measures)
+        if (m.name == "neck_length") return m.target;
+      return 0.0;
+    };
+    EXPECT_GT(neck_length(a), 0.2);
+    EXPECT_EQ(neck_length(b), neck_length(a));
   }
+}
+
+TEST(HumanModel, CervicalReferenceBodyHasTheStatureAndTheReferenceBmi) {
+  const an::RegressionSet& r = an::shipped_regressions();
+  const an::BodySize m50 = an::preset("50M");
+  // The 50M is its own reference: exactly.
+  const an::BodySize self = body::cervical_reference_body(m50, r);
+  EXPECT_EQ(self.mass, m50.mass);
+  EXPECT_EQ(self.stature, m50.stature);
+  EXPECT_EQ(self.sitting_height_ratio, m50.sitting_height_ratio);
+  // A heavier man of the same stature and sitting height: the 50M's mass; a taller one: the
+  // 50M's BMI; a woman: the ANSUR II female mean's BMI.
+  an::BodySize heavy = m50;
+  heavy.mass = 95.0;
+  EXPECT_EQ(body::cervical_reference_body(heavy, r).mass, m50.mass);
+  an::BodySize tall = an::preset("95M");
+  const an::BodySize t = body::cervical_reference_body(tall, r);
+  EXPECT_NEAR(t.mass / (t.stature * t.stature), m50.mass / (m50.stature * m50.stature), 1e-12);
+  EXPECT_EQ(t.stature, tall.stature);
+  EXPECT_EQ(t.sitting_height_ratio, tall.sitting_height_ratio);
+  const an::BodySize f = body::cervical_reference_body(an::preset("5F"), r);
+  const an::Population& p = r.of(an::Sex::Female).population;
+  EXPECT_NEAR(f.mass / (f.stature * f.stature), p.mass.mean / (p.stature.mean * p.stature.mean),
+              1e-12);
+  EXPECT_EQ(f.sex, an::Sex::Female);
 }
 
 TEST(HumanModel, TallerHasLongerLegsAndAHigherHPoint) {

@@ -518,7 +518,12 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
   posture.torso_recline = std::atan2(-trunk.x(), trunk.z());
   const Vec3 neck = head_of("head") - head_of("neck01");
   posture.neck_flexion = std::atan2(neck.x(), neck.z()) - 0.30;  // 0.30: kNeckForward
-  h.skeleton = make_skeleton(size, dims, posture, limits);
+  // The skeleton's cervicale (its C7/T1 joint) at the body's cervical_reference_body: the
+  // spine's length follows the stature and the sitting height, not the mass (see shape.hpp).
+  anthropometry::Dimensions::Map skeletal = dims.values();
+  skeletal.at("cervicaleheight") = md.regressions.of(size.sex).regression("cervicaleheight")(
+      cervical_reference_body(size, md.regressions));
+  h.skeleton = make_skeleton(size, anthropometry::Dimensions(std::move(skeletal)), posture, limits);
   Skeleton& sk = h.skeleton;
 
   // Align: scale uniformly to the erect sitting height about the rig's hip midpoint, which goes
@@ -640,13 +645,14 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
   std::map<std::string, int> seg_index;
   for (size_t i = 0; i < table.size(); ++i) seg_index[table[i].name] = static_cast<int>(i);
   std::vector<Acc> acc(table.size());
-  constexpr int kSliced = -1;  // the trunk and neck column, sliced by height
+  constexpr int kSliced = -1;      // the trunk's rig region: the column, sliced by height
+  constexpr int kNeckRegion = -2;  // the neck's: the column or the head (see c0c1 below)
   std::vector<int> node_seg_index(mesh.nodes.size());
   std::vector<char> node_trunk(mesh.nodes.size(), 0);
   for (size_t n = 0; n < mesh.nodes.size(); ++n) {
     const std::string& r = node_region[n];
     node_trunk[n] = r == kTrunk;
-    node_seg_index[n] = (r == kTrunk || r == kNeck) ? kSliced : seg_index.at(r);
+    node_seg_index[n] = r == kTrunk ? kSliced : r == kNeck ? kNeckRegion : seg_index.at(r);
   }
   const int pelvis_i = seg_index.at("pelvis");
   const std::array<int, 2> thigh_i = {seg_index.at("left_thigh"), seg_index.at("right_thigh")};
@@ -670,16 +676,34 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
     slice_hi.push_back(i + 1 < 25 ? sk.joint.at(spine[i + 1]).z()
                                   : std::numeric_limits<double>::infinity());
   }
-  // Head and neck: the rig's head region reaches down the nape below the occipital condyles (its
-  // head bone starts above the C0C1 joint and blends over the upper neck), so the nearest-node
-  // region would put the boundary between the neck column and the head at the mesh's node
-  // spacing (2-3 cm), coarser than the C1 slice (about 1 cm). Anatomically the flesh behind and
-  // below the occipital condyles is the nape (suboccipital muscles over C1 and C2), the skull and
-  // face lie above or in front of them: a head-region cell below the C0C1 joint's height gives the
-  // share of its x extent behind the joint's frontal plane to the column (sliced by height), so
-  // that the boundary is a plane, not a whole cell, and moves smoothly with the body's shape.
+  // Head and neck: the rig's weights put the boundary between the head and the neck at the
+  // mesh's node spacing (2-3 cm, coarser than a cervical slice of about 1 cm), and where they put
+  // it moves with the shape targets: the corpulence target's flesh under the chin and over the
+  // throat is weighted to the head, so that, by nearest node, a heavier body gave more of the
+  // front of its neck to the head (60 to 90 kg at the 50M's stature: the head region took 79 then
+  // 113 cm^3 of the neck between 10 and 40 % of its height). The boundary is anatomical instead,
+  // and geometric, for every cell of the head's or the neck's rig region (the other regions keep
+  // theirs). In the sagittal plane: behind the C0C1 joint the horizontal through it (below the
+  // occipital condyles lies the nape, the suboccipital muscles over C1 and C2; the skull above); in
+  // front of it the line from the joint to the chin (the rig's jaw tail, a vertex of the chin): the
+  // lower border of the mandible from the chin to its angle, continued to the condyles, below
+  // which lie the submandibular and submental soft tissues, the front of the neck (the limit of
+  // head and neck in topographic anatomy runs along the margin and angle of the mandible to the
+  // mastoid process). A cell below the boundary goes to the column (sliced by height), one above
+  // it to the head; a cell the boundary crosses is shared by its height, so that the boundary
+  // moves smoothly with the body's shape.
   const int head_i = seg_index.at("head");
   const Vec3 c0c1 = sk.joint.at("head");
+  const Vec3 chin = mesh.skeleton.tail[static_cast<size_t>(mesh.skeleton.at("jaw"))];
+  if (!(chin.x() - c0c1.x() > 0.02) || !(chin.z() < c0c1.z()))
+    throw std::runtime_error("build_human: the skin's chin (x " + std::to_string(chin.x()) +
+                             ", z " + std::to_string(chin.z()) +
+                             " m) is not in front of and below the C0C1 joint");
+  const double jaw_slope = (chin.z() - c0c1.z()) / (chin.x() - c0c1.x());  // 1, dz/dx < 0
+  // m, the height of a (seated, placed) point above the head's boundary (negative below it)
+  const auto above_head_boundary = [&](const Vec3& p) {
+    return p.z() - c0c1.z() - jaw_slope * std::max(0.0, p.x() - c0c1.x());
+  };
   const double z_l5 = sk.joint.at("L5").z();
   const auto add = [&](int seg, double w, const Vec3& p) {
     Acc& a = acc[static_cast<size_t>(seg)];
@@ -722,15 +746,17 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
             const size_t side = p.y() >= 0.0 ? 0 : 1;
             seg = (p - hip_c[side]).dot(hip_axis[side]) > 0.0 ? thigh_i[side] : pelvis_i;
           }
-          // Head and neck (see c0c1 above): of a head-region cell, the part behind the C0C1
-          // joint's frontal plane (by the cell's x extent) goes to the column, whose slicing by
-          // height gives what lies above the joint back to the head.
+          // Head and neck (see c0c1 above): the part of a head- or neck-region cell below the
+          // head's boundary (by the cell's height) goes to the column, the rest to the head.
           double column = seg == kSliced ? 1.0 : 0.0;
-          if (seg == head_i && p.z() - 0.5 * hc < c0c1.z())
-            column = std::clamp((c0c1.x() - (p.x() - 0.5 * hc)) / hc, 0.0, 1.0);
+          if (seg == head_i || seg == kNeckRegion) {
+            column = std::clamp(0.5 - above_head_boundary(p) / hc, 0.0, 1.0);
+            seg = head_i;
+          }
           if (column < 1.0) add(seg, f * (1.0 - column), p);
           if (column > 0.0) {
-            const double lo = p.z() - 0.5 * f * hc, hi = p.z() + 0.5 * f * hc;
+            // The column's part of the cell is its lower part (below the head's boundary).
+            const double lo = p.z() - 0.5 * f * hc, hi = lo + column * f * hc;
             double total = 0.0;
             for (size_t k = 0; k < slice_seg.size(); ++k) {
               share[k] = std::max(0.0, std::min(hi, slice_hi[k]) - std::max(lo, slice_lo[k]));

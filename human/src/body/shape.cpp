@@ -486,11 +486,20 @@ double reference_neck_length(const skin::SkinTemplate& t, anthropometry::Sex sex
   return length;
 }
 
+anthropometry::BodySize cervical_reference_body(const anthropometry::BodySize& size,
+                                                const anthropometry::RegressionSet& r) {
+  const anthropometry::BodySize ref = neck_reference_body(size.sex, r);
+  anthropometry::BodySize b = size;
+  const double k = size.stature / ref.stature;
+  b.mass = ref.mass * k * k;  // the reference's BMI (exactly the reference's mass at k = 1)
+  return b;
+}
+
 double neck_length_target(const skin::SkinTemplate& t, const anthropometry::BodySize& size,
                           const anthropometry::RegressionSet& r) {
   const anthropometry::BodySize ref = neck_reference_body(size.sex, r);
   const auto& v2c = r.of(size.sex).regression("vertex_to_cervicale");
-  return reference_neck_length(t, size.sex, r) * v2c(size) / v2c(ref);
+  return reference_neck_length(t, size.sex, r) * v2c(cervical_reference_body(size, r)) / v2c(ref);
 }
 
 }  // namespace hbm::body

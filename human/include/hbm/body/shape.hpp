@@ -15,9 +15,9 @@
 // both feet scaled by k about their root joints, blended by the rig's weights. Without them the
 // extremities' size is a by-product of the uniform scale s and of the corpulence target (a
 // thinner body sits lower on its buttocks, so s, and with it the head and feet, grew as the mass
-// fell: the head of a 1.74 m man was heavier at 60 kg than at 75.7 kg); without u8 the skin's
-// neck base kept its height while the regressions raise the cervicale with the mass, so the
-// thoracic slices at the shoulders (T5, T6) stopped growing above 85 kg.
+// fell: the head of a 1.74 m man was heavier at 60 kg than at 75.7 kg); u8 gives the skin's neck
+// the length of the skeleton's cervical spine (both from the cervicale of the body's
+// cervical_reference_body).
 // Measures of the morphed skin, each multiplied by the uniform scale s that gives the skin the
 // requested erect sitting height (s = sitting height / the posed skin's sitting height; the body
 // builder applies the same s), against their targets (m; ANSUR II regressions, anthropometry/):
@@ -101,8 +101,23 @@ anthropometry::BodySize neck_reference_body(anthropometry::Sex sex,
 /// the reference body fitted with the neck's length left as the mesh's. Cached.
 double reference_neck_length(const skin::SkinTemplate& t, anthropometry::Sex sex,
                              const anthropometry::RegressionSet& r);
+/// The body whose cervicale a body's skeleton and skin neck are built to: the same sex, stature
+/// and sitting height at the neck reference body's BMI (mass = m_ref (stature / stature_ref)^2;
+/// for the 50M itself, the 50M).
+/// Why: at a given stature and sitting height ANSUR II's vertex-to-cervicale falls with the mass
+/// (men -0.28 mm/kg, women -0.07 mm/kg; residual SD 9.7 mm). Taken as the C7/T1 joint's height,
+/// it shortened a 90 kg man's cervical spine by 9.6 mm (10 %) against a 60 kg man of the 50M's
+/// stature and sitting height, with the occipital condyles in place: every cervical slice was
+/// 10 % thinner, and the upper slices lost mass as the body gained it. The model takes the
+/// spine's length to follow the stature and the sitting height only (an assumption: vertebrae do
+/// not shorten with body mass; the trend is read as the heavier body's posture and soft tissue
+/// at the base of the neck). Against ANSUR's cervicale this costs 0.28 mm/kg |m - m_ref| for men,
+/// 4 mm at 15 kg from the reference BMI, inside the residual SD.
+anthropometry::BodySize cervical_reference_body(const anthropometry::BodySize& size,
+                                                const anthropometry::RegressionSet& r);
 /// m, the neck length a body's skin is fitted to: the reference's, times the ratio of the ANSUR
-/// II vertex-to-cervicale distances (stature - cervicaleheight) of the body and the reference.
+/// II vertex-to-cervicale distances (stature - cervicaleheight) of the body's
+/// cervical_reference_body and the reference.
 double neck_length_target(const skin::SkinTemplate& t, const anthropometry::BodySize& size,
                           const anthropometry::RegressionSet& r);
 

@@ -11,8 +11,9 @@
 //    ASIS width, the pelvis rotated posteriorly by `pelvis_tilt` from Reed's frame (ASIS-pubis
 //    plane vertical) as in seating.
 //  - Seat: the hip joint centres lie `hip_above_seat` above the seat surface.
-//  - Spine: three key joints, S1/L5 (pelvis), T1/C7 (seated cervicale height, a joint-to-skin
-//    depth in front of the skin) and C1/head (the occipital condyles, below the tragion), joined
+//  - Spine: three key joints, S1/L5 (pelvis), T1/C7 (the seated cervicale height of `dims`, a
+//    joint-to-skin depth in front of the skin; the human builder passes the cervicale of
+//    body::cervical_reference_body) and C1/head (the occipital condyles, below the tragion), joined
 //    by lumbar, thoracic and cervical sections divided in proportion to typical vertebral heights
 //    and bowed into seated lordosis/kyphosis.
 //  - Limbs: segment lengths from the ANSUR II lengths minus the skin-to-joint offsets stated.
