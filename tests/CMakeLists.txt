@@ -60,7 +60,7 @@ foreach(src IN LISTS HBM_UNIT_TESTS)
   # unit tests.
   set(label "unit")
   if(name STREQUAL "test_fmu_load_cases" OR name STREQUAL "test_fmu_coupled_harness" OR
-     name STREQUAL "test_posture_settle")
+     name STREQUAL "test_posture_settle" OR name STREQUAL "test_seated_start")
     set(label "loadcase")
   elseif(name STREQUAL "test_body_size_ladder")
     # Tens of body builds (seconds in Release, minutes under the sanitizers): label "long", run

@@ -172,7 +172,10 @@ std::string initial_state_text(const hbm::sim::OccupantSimulation& sim) {
   std::ostringstream o;
   o.setf(std::ios::fixed);
   o.precision(2);
-  o << "initial state: settled " << r.time << " s with the actuated joints locked; H-point moved "
+  o << "initial state: settled " << r.time << " s with the actuated joints locked ("
+    << hbm::sim::settle_method_name(sim.model().config().posture_maintenance.settle_method)
+    << (r.cached ? ", from the cache of seated starts" : "") << ": " << r.steps << " steps, "
+    << r.evaluations << " evaluations, " << r.jacobians << " Jacobians); H-point moved "
     << 1e3 * r.h_point_move.norm() << " mm (J211 x " << 1e3 * r.h_point_move.x() << ", z "
     << 1e3 * r.h_point_move.z() << "); fastest body at the end " << r.fastest << ", "
     << 1e3 * r.final_speed << " mm/s; held torques (N m, the joint's child body frame: x forward, "
@@ -366,13 +369,17 @@ bool ensure_simulation(Instance& c, const char* fn) {
       const int slip = pick("belts.slip", p.belts_slip, {"off", "on"});
       const int pm =
           pick("posture_maintenance", p.posture_maintenance, {"off", "spine_hips", "all"});
+      const int sm = pick("posture_maintenance.settle_method", p.posture_maintenance_settle_method,
+                          {"implicit", "explicit"});
       if (seat < 0 || place < 0 || floor < 0 || hr < 0 || imp < 0 || internal < 0 || slip < 0 ||
-          pm < 0)
+          pm < 0 || sm < 0)
         return false;
       cfg.torso_angle = p.torso_angle;
       cfg.posture_maintenance.enabled = pm > 0;
       cfg.posture_maintenance.all_joints = pm == 2;
       cfg.posture_maintenance.settle_time = p.posture_maintenance_settle;
+      cfg.posture_maintenance.settle_method =
+          sm == 0 ? hbm::sim::SettleMethod::Implicit : hbm::sim::SettleMethod::Explicit;
       e.belts.slip = slip == 1;
       e.seat.enabled = seat > 0;
       e.seat.back = seat == 1;

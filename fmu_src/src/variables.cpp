@@ -63,6 +63,8 @@ Parameters default_parameters() {
                           : c.posture_maintenance.all_joints ? "all"
                                                              : "spine_hips";
   p.posture_maintenance_settle = c.posture_maintenance.settle_time;
+  p.posture_maintenance_settle_method =
+      std::string(sim::settle_method_name(c.posture_maintenance.settle_method));
   const sim::EnvironmentConfig& e = c.environment;
   p.seat = e.seat.enabled ? (e.seat.back ? "rigid" : "cushion") : "none";
   p.seat_placement = e.seat.fit ? "fit" : "given";
@@ -292,6 +294,13 @@ Table build_table() {
   b.real_parameter("posture_maintenance.settle_time", &Parameters::posture_maintenance_settle, "s",
                    "OccupantConfig.posture_maintenance.settle_time",
                    "Duration of the settling before t = 0, (0, 10] s");
+  b.string_parameter(
+      "posture_maintenance.settle_method", &Parameters::posture_maintenance_settle_method,
+      "OccupantConfig.posture_maintenance.settle_method",
+      "How the settling is computed: implicit (dynamic relaxation by backward "
+      "Euler in steps of at most 1 ms, about a second; the default) or explicit (the "
+      "time integrator of integrator.method, the method before issue 23: a minute "
+      "or more)");
   // Environment.
   const std::string env = "OccupantConfig.environment.";
   b.string_parameter("seat", &Parameters::seat, env + "seat",

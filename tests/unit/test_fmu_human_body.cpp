@@ -66,9 +66,9 @@ TEST(FmuHumanBody, ModelDescriptionFromTheTable) {
   EXPECT_EQ(md.fmi_version, "2.0");
   // 151 of the body (10 force ports x 9), 22 parameters and 15 outputs of the environment
   // (seat, head restraint, belts, impactor), 7 of the flexible thorax (chest deflections, rate,
-  // VC), 3 of the posture (torso angle, posture maintenance and its settling time), 12 femur
-  // section loads (force and moment x, y, z, left and right), 7 running injury criteria.
-  EXPECT_EQ(md.variables.size(), 220u);
+  // VC), 4 of the posture (torso angle, posture maintenance, its settling time and method), 12
+  // femur section loads (force and moment x, y, z, left and right), 7 running injury criteria.
+  EXPECT_EQ(md.variables.size(), 221u);
   const auto& cs = fmu().co_simulation();
   EXPECT_EQ(cs.model_identifier, "HumanBody");
   EXPECT_TRUE(cs.can_handle_variable_communication_step_size);

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "hbm/body/human.hpp"
 #include "hbm/io/model_json.hpp"
 #include "hbm/multibody/algorithms.hpp"
+#include "hbm/sim/occupant.hpp"
 #include "png_views.hpp"
 
 namespace hbm::cli {
@@ -19,7 +21,7 @@ namespace {
 const char* kHelp =
     "usage: hbm model [--preset 5F|50M|95M | --sex male|female --stature M --mass KG\n"
     "                  --sitting-height-ratio R] [--json] [--export FILE] [--png FILE]\n"
-    "                  [--save FILE]\n"
+    "                  [--save FILE] [--modes N]\n"
     "\n"
     "Builds the human body model of a body size (default: --preset 50M, the paper's 50th\n"
     "percentile male) and prints a summary.\n"
@@ -28,7 +30,67 @@ const char* kHelp =
     "                   .stl, .ply, ...)\n"
     "  --png FILE       draw side and front views of the skin with the joint centres marked\n"
     "  --save FILE      write the multibody model and its joint resistance as a readable\n"
-    "                   JSON model file\n";
+    "                   JSON model file\n"
+    "  --modes N        the stiffness audit: the model linearised at its seated start in the\n"
+    "                   NBDL set-up (rigid seat fitted, NBDL harness, body-part contact,\n"
+    "                   posture maintenance spine_hips, settled, at rest), the N eigenmodes of\n"
+    "                   largest |lambda| with the joint coordinate and the load group each\n"
+    "                   belongs to, and the step an explicit integrator could take\n";
+
+// The stiffness audit (--modes N): see kHelp.
+void print_modes(const anthropometry::BodySize& size, int count) {
+  sim::OccupantConfig cfg;
+  cfg.body_size = size;
+  cfg.environment.seat.enabled = true;
+  cfg.environment.belts.system = sim::BeltSystem::NbdlHarness;
+  cfg.environment.internal_contact = true;
+  cfg.posture_maintenance.enabled = true;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const auto model = std::make_shared<const sim::OccupantModel>(cfg);
+  const auto t1 = Clock::now();
+  sim::OccupantSimulation sim(model);
+  const auto t2 = Clock::now();
+  const auto& r = sim.settle_report();
+  const sim::OccupantOutputs o = sim.outputs();
+  std::printf(
+      "seated start: model built in %.3f s, settled (%s, %ld steps, %ld evaluations, %ld "
+      "Jacobians) in %.3f s\n",
+      std::chrono::duration<double>(t1 - t0).count(),
+      std::string(sim::settle_method_name(cfg.posture_maintenance.settle_method)).c_str(), r.steps,
+      r.evaluations, r.jacobians, std::chrono::duration<double>(t2 - t1).count());
+  std::printf(
+      "  at t = 0 (m, J211 sled frame): H-point (%.5f, %.5f, %.5f), head CG (%.5f, %.5f, %.5f), "
+      "T1 (%.5f, %.5f, %.5f)\n",
+      o.pelvis_position.x(), o.pelvis_position.y(), o.pelvis_position.z(), o.head_cg_position.x(),
+      o.head_cg_position.y(), o.head_cg_position.z(), o.t1_position.x(), o.t1_position.y(),
+      o.t1_position.z());
+  for (const bool undamped : {false, true}) {
+    const std::vector<sim::LinearMode> modes = sim.modes(count, undamped);
+    std::printf(
+        "%sstiffness audit%s: the %d eigenmodes of largest |lambda| at the seated start (NBDL "
+        "set-up, %d DoF, %d auxiliary states)\n",
+        undamped ? "\n" : "",
+        undamped ? ", undamped (the loads' velocity dependence left out)" : "",
+        static_cast<int>(modes.size()), model->model().nv, model->thorax().aux_size());
+    std::printf("%4s %12s %10s %8s  %-18s %-14s %6s  %-20s %6s\n", "#", "|lambda| 1/s", "f Hz",
+                "zeta", "coordinate", "body", "share", "load group", "share");
+    for (size_t i = 0; i < modes.size(); ++i) {
+      const sim::LinearMode& md = modes[i];
+      std::printf("%4zu %12.4g %10.4g %8.3f  %-18s %-14s %6.2f  %-20s %6.2f\n", i + 1, md.magnitude,
+                  md.frequency, md.damping_ratio, md.coordinate.c_str(), md.body.c_str(),
+                  md.coordinate_share, std::string(sim::load_group_name(md.group)).c_str(),
+                  md.group_share);
+    }
+    if (!modes.empty())
+      std::printf(
+          "an explicit Runge-Kutta method (Dormand-Prince 5(4): stability interval about 3.3 "
+          "along the negative real axis, about 3 along the imaginary) is stable for steps up "
+          "to about %.3g s %s\n",
+          3.0 / modes.front().magnitude,
+          undamped ? "if the damping is treated implicitly" : "here");
+  }
+}
 
 double number(const std::string& opt, const std::string& v) {
   size_t used = 0;
@@ -53,6 +115,7 @@ int model_command(const std::vector<std::string>& args) {
   std::optional<std::string> preset, sex, export_path, png_path, save_path;
   std::optional<double> stature, mass, ratio;
   bool json = false;
+  int modes = 0;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&] { return option_value(args, i); };
@@ -77,6 +140,11 @@ int model_command(const std::vector<std::string>& args) {
       png_path = value();
     } else if (a == "--save") {
       save_path = value();
+    } else if (a == "--modes") {
+      const double n = number(a, value());
+      if (n < 1 || n > 1000 || n != std::floor(n))
+        throw UsageError("--modes needs a whole number from 1 to 1000, got " + args[i]);
+      modes = static_cast<int>(n);
     } else {
       throw UsageError("unknown option '" + a + "' (hbm model --help lists the options)");
     }
@@ -96,6 +164,10 @@ int model_command(const std::vector<std::string>& args) {
     size.sitting_height_ratio = *ratio;
   } else {
     size = anthropometry::preset(preset.value_or("50M"));
+  }
+  if (modes > 0) {
+    print_modes(size, modes);
+    return 0;
   }
 
   const body::HumanBody h = body::build_human(size);

@@ -172,8 +172,16 @@ std::filesystem::path run_case(const std::string& case_file, const std::string& 
     std::fprintf(report, "  %-*s %14.6g %-6s at t = %.6g s\n", static_cast<int>(width),
                  rec.names[j].c_str(), rec.values[j][k], rec.units[j].c_str(), rec.time[k]);
   }
-  std::fprintf(report, "wall time %.3g s, real-time factor %.3g (simulated %g s / wall time)\n",
-               rec.wall_time, rec.wall_time > 0.0 ? span / rec.wall_time : INFINITY, span);
+  std::fprintf(report,
+               "wall time %.3g s: instantiate %.3g s, initialize %.3g s (model and seated start), "
+               "simulate %.3g s\n",
+               rec.wall_time, rec.wall_time_instantiate, rec.wall_time_initialize,
+               rec.wall_time_simulate);
+  std::fprintf(report,
+               "real-time factor %.3g (simulated %g s / simulation wall time), %.3g with the "
+               "start\n",
+               rec.wall_time_simulate > 0.0 ? span / rec.wall_time_simulate : INFINITY, span,
+               rec.wall_time > 0.0 ? span / rec.wall_time : INFINITY);
   std::fprintf(report, "wrote %s\n", csv.string().c_str());
   std::fprintf(report, "wrote %s (the FMU's messages)\n", log_file.string().c_str());
   std::fprintf(report, "wrote %s (%zu ISO-MME channels)\n", iso_csv.string().c_str(),

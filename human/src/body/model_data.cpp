@@ -1,7 +1,10 @@
 #include "hbm/body/model_data.hpp"
 
+#include <algorithm>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -29,11 +32,43 @@ nlohmann::json read_json(const std::filesystem::path& p) {
 }
 }  // namespace
 
+namespace {
+
+// FNV-1a 64 (offset basis 14695981039346656037, prime 1099511628211) of every regular file under
+// root: its path relative to root, its size and its bytes, in sorted path order.
+std::uint64_t directory_fingerprint(const std::filesystem::path& root) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files.push_back(std::filesystem::relative(e.path(), root));
+  std::sort(files.begin(), files.end());
+  std::uint64_t h = 14695981039346656037ull;
+  const auto mix = [&h](const char* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      h ^= static_cast<unsigned char>(p[i]);
+      h *= 1099511628211ull;
+    }
+  };
+  std::vector<char> buf;
+  for (const auto& f : files) {
+    const std::string name = f.generic_string();
+    mix(name.data(), name.size() + 1);
+    std::ifstream in(root / f, std::ios::binary);
+    buf.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    const std::uint64_t n = buf.size();
+    mix(reinterpret_cast<const char*>(&n), sizeof n);
+    mix(buf.data(), buf.size());
+  }
+  return h;
+}
+
+}  // namespace
+
 std::shared_ptr<const ModelData> load_model_data(const std::filesystem::path& root) {
   if (!std::filesystem::is_directory(root))
     throw std::runtime_error("model data directory not found: " + root.string());
   auto d = std::make_shared<ModelData>();
   d->root = root;
+  d->fingerprint = directory_fingerprint(root);
   d->regressions =
       anthropometry::load_regressions(checked(root, "anthropometry/ansur2_regressions.json"));
   d->skin = skin::load_template(root / "skin");

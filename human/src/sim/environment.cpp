@@ -360,7 +360,7 @@ EnvironmentState Environment::initial_state(const Data& data) const {
 }
 
 bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLoads* loads,
-                        std::string* what) const {
+                        std::string* what, unsigned parts) const {
   auto finite = [&](const char* stage, const std::string& name) {
     for (size_t b = 0; b < data.f_ext.size(); ++b)
       if (!data.f_ext[b].vec().allFinite()) {
@@ -369,7 +369,7 @@ bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLo
       }
     return true;
   };
-  for (size_t i = 0; i < surfaces_.size(); ++i) {
+  for (size_t i = 0; i < surfaces_.size() && (parts & kSurfaces) != 0; ++i) {
     const contact::ContactResult r = surfaces_[i].apply(data, state.surfaces[i]);
     if (!r.force.allFinite() || !finite("contact", surfaces_[i].name())) {
       if (what && what->empty()) *what = "contact '" + surfaces_[i].name() + "': non-finite force";
@@ -397,13 +397,13 @@ bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLo
       loads->max_penetration = std::max(loads->max_penetration, r.max_depth);
     }
   }
-  for (size_t i = 0; i < belts_.size(); ++i) {
+  for (size_t i = 0; i < belts_.size() && (parts & kBelts) != 0; ++i) {
     const contact::BeltResult r = belts_[i].apply(data, state.belts[i]);
     if (!finite("belt", belts_[i].name())) return false;
     if (loads && !r.tension.empty())
       loads->belt[static_cast<size_t>(belt_slot_[i])] = r.tension.front();
   }
-  if (internal_) {
+  if (internal_ && (parts & kInternal) != 0) {
     internal_->apply(data, state.internal);
     if (!finite("internal contact", "body parts")) return false;
   }

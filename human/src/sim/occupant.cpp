@@ -6,15 +6,22 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <complex>
 #include <cstring>
+#include <deque>
 #include <limits>
+#include <mutex>
 #include <numbers>
+#include <optional>
 #include <sstream>
+
+#include <Eigen/Eigenvalues>
 
 #include "hbm/body/costovertebral.hpp"
 #include "hbm/body/model_data.hpp"
 #include "hbm/body/shoulder.hpp"
 #include "hbm/multibody/algorithms.hpp"
+#include "hbm/sim/implicit.hpp"
 
 namespace hbm::sim {
 
@@ -88,6 +95,7 @@ std::uint64_t config_key(const OccupantConfig& c) {
   const auto& pm = c.posture_maintenance;
   f.u64((pm.enabled ? 1u : 0u) | (pm.all_joints ? 2u : 0u));
   for (double x : {pm.settle_time, pm.omega_max, pm.lock_stiffness, pm.lock_damping}) f.f64(x);
+  f.u64(static_cast<std::uint64_t>(pm.settle_method));
   const EnvironmentConfig& e = c.environment;
   const SeatConfig& s = e.seat;
   f.u64((s.enabled ? 1u : 0u) | (s.back ? 2u : 0u) | (s.fit ? 4u : 0u) | (s.floor ? 8u : 0u) |
@@ -261,6 +269,25 @@ std::string posture_text(const std::vector<JointAngle>& posture) {
     }
   }
   return out;
+}
+
+std::string_view load_group_name(LoadGroup g) {
+  constexpr std::array<std::string_view, kLoadGroupCount> names = {
+      "gravity",          "joint resistance", "thorax", "posture maintenance",
+      "point restraints", "port forces",      "seat",   "belts",
+      "body-part contact"};
+  return names[static_cast<size_t>(g)];
+}
+
+SettleMethod parse_settle_method(std::string_view name) {
+  if (name == "implicit") return SettleMethod::Implicit;
+  if (name == "explicit") return SettleMethod::Explicit;
+  throw std::invalid_argument("posture_maintenance.settle_method = '" + std::string(name) +
+                              "': must be 'implicit' or 'explicit'");
+}
+
+std::string_view settle_method_name(SettleMethod m) {
+  return m == SettleMethod::Implicit ? "implicit" : "explicit";
 }
 
 std::string_view port_name(int port) {
@@ -723,25 +750,27 @@ class OccupantOde : public OdeSystem {
   bool loads(double t, const VectorXd& qn, const VectorXd& v, const VectorXd& u, VectorXd& tau,
              Data& d, Vec3& a0, EnvironmentLoads* env_loads = nullptr) {
     const Model& m = m_.model();
+    const auto on = [this](LoadGroup g) { return (groups & (1u << static_cast<int>(g))) != 0; };
     tau.setZero(m.nv);
     forward_kinematics(m, d, qn, v);
     clear_external_forces(d);
-    m_.resistance().add_generalized_forces(qn, v, s_.resistance, tau);
+    if (on(LoadGroup::JointResistance))
+      m_.resistance().add_generalized_forces(qn, v, s_.resistance, tau);
     for (Eigen::Index i = 0; i < tau.size(); ++i)
       if (!std::isfinite(tau[i]))
         return note("joint resistance: non-finite generalized force at " +
                     body_label(m, body_of_index(m, i, false)));
-    m_.thorax().add_generalized_forces(qn, v, u, s_.thorax, tau);
-    m_.posture().add_generalized_forces(qn, v, s_.posture, tau);
+    if (on(LoadGroup::Thorax)) m_.thorax().add_generalized_forces(qn, v, u, s_.thorax, tau);
+    if (on(LoadGroup::Posture)) m_.posture().add_generalized_forces(qn, v, s_.posture, tau);
     for (Eigen::Index i = 0; i < tau.size(); ++i)
       if (!std::isfinite(tau[i]))
         return note("thorax: non-finite generalized force at " +
                     body_label(m, body_of_index(m, i, false)));
-    m_.restraints().add_forces(d, s_.restraints);
+    if (on(LoadGroup::Restraints)) m_.restraints().add_forces(d, s_.restraints);
     for (int b = 0; b < m.nbodies; ++b)
       if (!d.f_ext[static_cast<size_t>(b)].vec().allFinite())
         return note("scapula restraints: non-finite force on " + body_label(m, b));
-    for (int p = 0; p < kPortCount; ++p) {
+    for (int p = 0; p < kPortCount && on(LoadGroup::Ports); ++p) {
       const ForcePort& port = m_.ports()[static_cast<size_t>(p)];
       const Vec3 F = sled_to_model(input_at(s_.port_force[static_cast<size_t>(p)], t));
       if (!F.allFinite())
@@ -749,9 +778,12 @@ class OccupantOde : public OdeSystem {
                     body_label(m, port.body));
       port.add_force(d, F);
     }
+    const unsigned parts = (on(LoadGroup::Seat) ? Environment::kSurfaces : 0u) |
+                           (on(LoadGroup::Belts) ? Environment::kBelts : 0u) |
+                           (on(LoadGroup::BodyContact) ? Environment::kInternal : 0u);
     std::string what;
-    if (!m_.environment().apply(d, s_.environment, env_loads, &what)) return note(what);
-    a0 = m_.base_acceleration(input_at(s_.sled_acc, t));
+    if (!m_.environment().apply(d, s_.environment, env_loads, &what, parts)) return note(what);
+    a0 = on(LoadGroup::Gravity) ? m_.base_acceleration(input_at(s_.sled_acc, t)) : Vec3::Zero();
     if (!a0.allFinite()) return note("sled acceleration: non-finite");
     return true;
   }
@@ -772,24 +804,35 @@ class OccupantOde : public OdeSystem {
     }
     qn_ = q_;
     normalize_configuration(m, qn_);
-    Vec3 a0 = Vec3::Zero();
-    if (!loads(t, qn_, v_, u_, tau_, data_, a0)) {
+    if (!accelerations(t, qn_, v_, u_, qdd_, udot_)) {
       ydot.setConstant(std::numeric_limits<double>::quiet_NaN());
       return;
     }
-    aba(m, data_, qn_, v_, tau_, a0);
-    for (Eigen::Index i = 0; i < data_.qdd.size(); ++i)
-      if (!std::isfinite(data_.qdd[i])) {
-        note("dynamics (aba): non-finite acceleration of " +
-             body_label(m, body_of_index(m, i, false)));
-        break;
-      }
     configuration_rate(m, q_, v_, qdot_);
     ydot.head(m.nq) = qdot_;
-    ydot.segment(m.nq, m.nv) = data_.qdd;
-    udot_.resize(u_.size());
-    m_.thorax().aux_rates(qn_, u_, udot_);
+    ydot.segment(m.nq, m.nv) = qdd_;
     ydot.tail(u_.size()) = udot_;
+  }
+
+  // The accelerations qdd (nv) and the thorax's Maxwell rates udot at the normalised
+  // configuration qn, velocity v and Maxwell states u; false (and `diagnosis` set) when a load or
+  // an acceleration is not finite.
+  bool accelerations(double t, const VectorXd& qn, const VectorXd& v, const VectorXd& u,
+                     VectorXd& qdd, VectorXd& udot) {
+    const Model& m = m_.model();
+    Vec3 a0 = Vec3::Zero();
+    if (!loads(t, qn, v, u, tau_, data_, a0)) return false;
+    aba(m, data_, qn, v, tau_, a0);
+    qdd = data_.qdd;
+    for (Eigen::Index i = 0; i < qdd.size(); ++i)
+      if (!std::isfinite(qdd[i])) {
+        note("dynamics (aba): non-finite acceleration of " +
+             body_label(m, body_of_index(m, i, false)));
+        return false;
+      }
+    udot.resize(u.size());
+    m_.thorax().aux_rates(qn, u, udot);
+    return true;
   }
 
   void project(double, VectorXd& y) override {
@@ -800,6 +843,7 @@ class OccupantOde : public OdeSystem {
   }
 
   std::string diagnosis;  // the first non-finite stage seen since the last clear
+  unsigned groups = ~0u;  // the load groups applied (bit LoadGroup), all but for the audit
 
  private:
   bool note(const std::string& what) {
@@ -809,7 +853,29 @@ class OccupantOde : public OdeSystem {
   const OccupantModel& m_;
   const OccupantState& s_;
   Data data_;
-  VectorXd q_, qn_, v_, u_, udot_, tau_, qdot_;
+  VectorXd q_, qn_, v_, u_, udot_, tau_, qdot_, qdd_;
+};
+
+// The occupant's ODE as a mechanical system (hbm/sim/implicit.hpp): q (nq), v (nv) and the
+// thorax's Maxwell states u, for the implicit relaxation and the linearisation.
+class OccupantMechanics : public MechanicalSystem {
+ public:
+  OccupantMechanics(const OccupantModel& m, OccupantOde& ode) : m_(m), ode_(ode) {}
+  int nq() const override { return m_.model().nq; }
+  int nv() const override { return m_.model().nv; }
+  int na() const override { return m_.thorax().aux_size(); }
+  void retract(const VectorXd& q, const VectorXd& dq, VectorXd& out) override {
+    out = integrate_configuration(m_.model(), q, dq, 1.0);
+    normalize_configuration(m_.model(), out);
+  }
+  bool rates(double t, const VectorXd& q, const VectorXd& v, const VectorXd& u, VectorXd& a,
+             VectorXd& w) override {
+    return ode_.accelerations(t, q, v, u, a, w);
+  }
+
+ private:
+  const OccupantModel& m_;
+  OccupantOde& ode_;
 };
 
 }  // namespace
@@ -819,10 +885,32 @@ class OccupantOde : public OdeSystem {
 
 struct OccupantSimulation::Impl {
   Impl(const OccupantModel& m, const OccupantState& s)
-      : ode(m, s), integ(ode, m.config().integrator), data(m.model()) {}
+      : ode(m, s), integ(ode, m.config().integrator), data(m.model()), mech(m, ode), euler(mech) {}
   OccupantOde ode;
   Integrator integ;
   Data data;  // for the outputs and the history updates
+  OccupantMechanics mech;
+  ImplicitEuler euler;  // the seated start's relaxation
+
+  // The state s moved to time t with y = [q; v; u] and the integrator's next step h_next, its
+  // hysteresis histories updated at y (once per communication step, characteristic.hpp).
+  void commit(const OccupantModel& om, OccupantState& s, double t, const VectorXd& y,
+              double h_next) {
+    const Model& m = om.model();
+    OccupantState next = s;
+    next.time = t;
+    next.y.assign(y.data(), y.data() + y.size());
+    next.h_next = h_next;
+    VectorXd q = y.head(m.nq);
+    normalize_configuration(m, q);
+    const VectorXd v = y.segment(m.nq, m.nv);
+    forward_kinematics(m, data, q, v);
+    om.thorax().update_history(q, next.thorax);
+    om.restraints().update_history(data, next.restraints);
+    om.resistance().update_history(q, next.resistance);
+    om.environment().update(data, next.environment);
+    s = std::move(next);
+  }
 
   // The state s unpacked (q normalised) and the loads at it, in `data` (data.f_ext set). Throws
   // OccupantError "<stage>: <diagnosis>" if the loads are not finite.
@@ -845,12 +933,125 @@ struct OccupantSimulation::Impl {
   }
 };
 
+namespace {
+
+// The cache of seated starts: the settled state at t = 0 and what the settling did, per seated
+// start key (seated_start_key). Process-wide, guarded by a mutex, at most kEntries entries (the
+// oldest dropped first). Its entries are deterministic functions of their key, so a hit gives
+// what the settling would compute, bit for bit.
+struct SeatedStart {
+  OccupantState state;
+  OccupantSimulation::SettleReport report;
+};
+class SeatedStartCache {
+ public:
+  static constexpr size_t kEntries = 32;
+  std::optional<SeatedStart> find(std::uint64_t key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& e : entries_)
+      if (e.first == key) return e.second;
+    return std::nullopt;
+  }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    entries_.clear();
+  }
+  void insert(std::uint64_t key, SeatedStart s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& e : entries_)
+      if (e.first == key) return;
+    if (entries_.size() >= kEntries) entries_.pop_front();
+    entries_.emplace_back(key, std::move(s));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::deque<std::pair<std::uint64_t, SeatedStart>> entries_;
+};
+SeatedStartCache& seated_start_cache() {
+  static SeatedStartCache cache;
+  return cache;
+}
+
+// What the seated start depends on: the config (without the integrator's options when the
+// implicit relaxation, which does not use them, computes it) and the model data's content.
+std::uint64_t seated_start_key(const OccupantModel& om, std::uint64_t data_fingerprint) {
+  OccupantConfig c = om.config();
+  if (c.posture_maintenance.settle_method == SettleMethod::Implicit) c.integrator = {};
+  Fnv1a f;
+  f.u64(config_key(c));
+  f.u64(data_fingerprint);
+  return f.h;
+}
+
+}  // namespace
+
+void clear_seated_start_cache() {
+  seated_start_cache().clear();
+}
+
 OccupantSimulation::OccupantSimulation(std::shared_ptr<const OccupantModel> model)
     : model_(std::move(model)) {
   if (!model_) throw std::invalid_argument("OccupantSimulation: null model");
   state_ = model_->initial_state();
   impl_ = std::make_unique<Impl>(*model_, state_);
-  if (state_.posture.phase == forces::PosturePhase::Locked) settle();
+  if (state_.posture.phase != forces::PosturePhase::Locked) return;
+  const std::uint64_t key = seated_start_key(*model_, model_->data_fingerprint());
+  if (auto hit = seated_start_cache().find(key)) {
+    state_ = std::move(hit->state);
+    state_.model_key = model_->key();
+    state_.h_next = model_->config().integrator.initial_step;
+    settle_ = std::move(hit->report);
+    settle_.cached = true;
+    return;
+  }
+  settle();
+  seated_start_cache().insert(key, {state_, settle_});
+}
+
+// The relaxation's largest backward Euler step (s). The settled state converges to the explicit
+// integration's as the step shrinks (50M, NBDL set-up, head CG: 1.0 mm off at 5 ms, 0.6 mm at
+// 2.5 ms, 0.25 mm at 1.25 ms, 0.22 mm at 1 ms, 0.17 mm at 0.625 ms), and 1 ms took the fewest
+// evaluations (18290: Newton converges in fewer iterations and keeps its Jacobian longer than
+// with larger steps).
+constexpr double kRelaxationStep = 1e-3;
+
+void OccupantSimulation::relax_to(double t_end) {
+  // Backward Euler from time() to t_end: one step where Newton converges, halved steps where it
+  // does not (a contact that closes within the step), growing back after each success.
+  const Model& m = model_->model();
+  const int na = model_->thorax().aux_size();
+  MechanicalState x;
+  x.q = Eigen::Map<const VectorXd>(state_.y.data(), m.nq);
+  normalize_configuration(m, x.q);
+  x.v = Eigen::Map<const VectorXd>(state_.y.data() + m.nq, m.nv);
+  x.u = Eigen::Map<const VectorXd>(state_.y.data() + m.nq + m.nv, na);
+  const double t0 = state_.time;
+  const double hmax = std::min(t_end - t0, kRelaxationStep);
+  double t = t0, h = hmax;
+  constexpr double kMinStep = 1e-7;  // s
+  impl_->ode.diagnosis.clear();
+  while (t < t_end) {
+    const double hh = std::min(h, t_end - t);
+    if (impl_->euler.step(t, hh, x)) {
+      t = t_end - t <= hh * (1.0 + 1e-12) ? t_end : t + hh;
+      h = std::min(2.0 * hh, hmax);
+    } else {
+      h = 0.5 * hh;
+      if (h < kMinStep)
+        throw OccupantError(
+            "relaxation from t = " + str(t) +
+            " s: backward Euler did not converge at steps down to " + str(kMinStep) + " s" +
+            (impl_->ode.diagnosis.empty() ? std::string()
+                                          : "; first non-finite value: " + impl_->ode.diagnosis));
+    }
+  }
+  VectorXd y(model_->state_size());
+  y << x.q, x.v, x.u;
+  for (Eigen::Index i = 0; i < y.size(); ++i)
+    if (!std::isfinite(y[i]))
+      throw OccupantError("relaxation to t = " + str(t_end) + ": " + state_label(m, i));
+  impl_->commit(*model_, state_, t_end, y, state_.h_next);
 }
 
 void OccupantSimulation::settle() {
@@ -868,6 +1069,7 @@ void OccupantSimulation::settle() {
   };
   const Vec3 h0 = pos(state_);
   const double T = om.config().posture_maintenance.settle_time;
+  const bool implicit = om.config().posture_maintenance.settle_method == SettleMethod::Implicit;
   const double step = 0.005;  // s, the histories' update interval while settling
   try {
     // Kinetic damping (dynamic relaxation; Cundall 1976, Underwood 1983): whenever the kinetic
@@ -876,7 +1078,10 @@ void OccupantSimulation::settle() {
     // come to rest within the settling time without a damping that would slow their approach.
     double ke_prev = 0.0;
     for (int i = 1; i * step < T + 0.5 * step; ++i) {
-      advance_to(std::min(T, i * step));
+      if (implicit)
+        relax_to(std::min(T, i * step));
+      else
+        advance_to(std::min(T, i * step));
       Eigen::VectorXd q = Eigen::Map<const VectorXd>(state_.y.data(), m.nq);
       normalize_configuration(m, q);
       const Eigen::VectorXd v = Eigen::Map<const VectorXd>(state_.y.data() + m.nq, m.nv);
@@ -903,6 +1108,10 @@ void OccupantSimulation::settle() {
   settle_.time = T;
   settle_.h_point_move = model_to_sled(pos(state_) - h0);
   settle_.final_speed = speed;
+  const auto& es = impl_->euler.stats();
+  settle_.steps = implicit ? es.steps : impl_->integ.stats().steps;
+  settle_.evaluations = implicit ? es.evaluations : impl_->integ.stats().rhs_evals;
+  settle_.jacobians = implicit ? es.jacobians : 0;
   om.posture().activate(m, q, om.config().gravity, state_.posture);
   for (int i = 0; i < m.nv; ++i) state_.y[static_cast<size_t>(m.nq + i)] = 0.0;
   for (int i = 0; i < m.nq; ++i) state_.y[static_cast<size_t>(i)] = q[i];
@@ -910,6 +1119,100 @@ void OccupantSimulation::settle() {
   state_.h_next = om.config().integrator.initial_step;
   state_.sled_acc.t_set = 0.0;
   for (auto& c : state_.port_force) c.t_set = 0.0;
+}
+
+std::vector<LinearMode> OccupantSimulation::modes(int count, bool undamped) {
+  const Model& m = model_->model();
+  const int nv = m.nv, na = model_->thorax().aux_size(), n = 2 * nv + na;
+  MechanicalState x;
+  x.q = Eigen::Map<const VectorXd>(state_.y.data(), m.nq);
+  normalize_configuration(m, x.q);
+  x.v = Eigen::Map<const VectorXd>(state_.y.data() + m.nq, nv);
+  x.u = Eigen::Map<const VectorXd>(state_.y.data() + m.nq + nv, na);
+  OccupantOde& ode = impl_->ode;
+  ode.diagnosis.clear();
+  const auto linearise = [&](unsigned groups, Eigen::MatrixXd& J) {
+    ode.groups = groups;
+    const bool ok = jacobian(impl_->mech, state_.time, x, J);
+    ode.groups = ~0u;
+    if (!ok) throw OccupantError("modes: the loads are not finite: " + ode.diagnosis);
+  };
+  Eigen::MatrixXd J;
+  linearise(~0u, J);
+  // The first-order system z = (dq, v, u): dz/dt = A z.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  A.block(0, nv, nv, nv).setIdentity();
+  A.bottomRows(nv + na) = J;
+  std::vector<Eigen::MatrixXd> Jg(kLoadGroupCount);
+  for (int g = 0; g < kLoadGroupCount; ++g) linearise(1u << g, Jg[static_cast<size_t>(g)]);
+  if (undamped) {
+    A.bottomRightCorner(nv + na, nv + na).setZero();
+    for (auto& j : Jg) j.rightCols(nv + na).setZero();
+  }
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(A);
+  if (es.info() != Eigen::Success) throw OccupantError("modes: the eigensolver failed");
+  // The mass matrix's diagonal: a coordinate's share of a mode's kinetic energy.
+  Data d(m);
+  const Eigen::VectorXd Md = crba(m, d, x.q).diagonal();
+  std::vector<int> order;
+  for (int i = 0; i < n; ++i)
+    if (es.eigenvalues()[i].imag() >= 0.0) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::abs(es.eigenvalues()[a]) > std::abs(es.eigenvalues()[b]);
+  });
+  const char* free_axes[6] = {"tx", "ty", "tz", "rx", "ry", "rz"};
+  const char* rot_axes[3] = {"rx", "ry", "rz"};
+  std::vector<LinearMode> out;
+  for (int i : order) {
+    if (static_cast<int>(out.size()) >= count) break;
+    const std::complex<double> lambda = es.eigenvalues()[i];
+    const Eigen::VectorXcd z = es.eigenvectors().col(i);
+    LinearMode md;
+    md.re = lambda.real();
+    md.im = lambda.imag();
+    md.magnitude = std::abs(lambda);
+    md.frequency = md.magnitude / (2.0 * std::numbers::pi);
+    md.damping_ratio = md.magnitude > 0.0 ? -md.re / md.magnitude : 0.0;
+    // Kinetic energy by coordinate: M_jj |v_j|^2 (v the mode's velocity part); a mode that
+    // lives in the auxiliary states has (almost) none.
+    double ke = 0.0, best = -1.0, aux = 0.0;
+    int jbest = 0;
+    for (int j = 0; j < nv; ++j) {
+      const double e = Md[j] * std::norm(z[nv + j]);
+      ke += e;
+      if (e > best) best = e, jbest = j;
+    }
+    for (int j = 0; j < na; ++j) aux += std::norm(z[2 * nv + j]);
+    if (ke <= 1e-12 * aux) {
+      int ab = 0;
+      for (int j = 1; j < na; ++j)
+        if (std::norm(z[2 * nv + j]) > std::norm(z[2 * nv + ab])) ab = j;
+      md.coordinate = "thorax Maxwell " + std::to_string(ab);
+      md.body = "thorax";
+      md.coordinate_share = std::norm(z[2 * nv + ab]) / aux;
+    } else {
+      const int b = body_of_index(m, jbest, false);
+      const auto k = static_cast<size_t>(b);
+      const int local = jbest - m.v_index[k];
+      const JointType jt = m.joint_type[k];
+      md.coordinate = m.joint_name[k] + " " +
+                      (jt == JointType::Free        ? free_axes[local]
+                       : jt == JointType::Spherical ? rot_axes[local]
+                                                    : "x");
+      md.body = m.body_name[k];
+      md.coordinate_share = best / ke;
+    }
+    double total = 0.0, top = -1.0;
+    for (int g = 0; g < kLoadGroupCount; ++g) {
+      const double c =
+          (Jg[static_cast<size_t>(g)].topRows(nv).cast<std::complex<double>>() * z).norm();
+      total += c;
+      if (c > top) top = c, md.group = static_cast<LoadGroup>(g);
+    }
+    md.group_share = total > 0.0 ? top / total : 0.0;
+    out.push_back(std::move(md));
+  }
+  return out;
 }
 
 OccupantSimulation::~OccupantSimulation() = default;
@@ -959,20 +1262,7 @@ void OccupantSimulation::advance_to(double t_end) {
     if (!std::isfinite(y[i]))
       throw OccupantError(at + "stage state check: " + state_label(m, i) +
                           "; the state stays at t = " + str(state_.time));
-  OccupantState next = state_;
-  next.time = impl_->integ.time();
-  next.y.assign(y.data(), y.data() + y.size());
-  next.h_next = impl_->integ.next_step();
-  // The hysteresis histories, once per communication step (characteristic.hpp).
-  VectorXd q = y.head(m.nq);
-  normalize_configuration(m, q);
-  const VectorXd v = y.segment(m.nq, m.nv);
-  forward_kinematics(m, impl_->data, q, v);
-  model_->thorax().update_history(q, next.thorax);
-  model_->restraints().update_history(impl_->data, next.restraints);
-  model_->resistance().update_history(q, next.resistance);
-  model_->environment().update(impl_->data, next.environment);
-  state_ = std::move(next);
+  impl_->commit(*model_, state_, impl_->integ.time(), y, impl_->integ.next_step());
 }
 
 void OccupantSimulation::restore(const OccupantState& s) {

@@ -219,9 +219,15 @@ Recording simulate(const Fmu& fmu, const RunOptions& opt) {
     couplings.push_back(std::move(k));
   }
 
-  const auto wall0 = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  const auto wall0 = Clock::now();
   {
     Instance inst(fmu, opt.instance_name, opt.log);
+    const auto wall1 = Clock::now();
+    rec.wall_time_instantiate = seconds(wall0, wall1);
 
     std::vector<double> rv(real_vr.size());
     std::vector<int> iv(int_vr.size()), bv(bool_vr.size());
@@ -265,6 +271,8 @@ Recording simulate(const Fmu& fmu, const RunOptions& opt) {
     inst.enter_initialization_mode();
     set_inputs(t.front(), t.front());
     inst.exit_initialization_mode();
+    const auto wall2 = Clock::now();
+    rec.wall_time_initialize = seconds(wall1, wall2);
     record(t.front());
     for (size_t i = 0; i + 1 < t.size(); ++i) {
       set_inputs(t[i], t[i + 1]);
@@ -273,9 +281,10 @@ Recording simulate(const Fmu& fmu, const RunOptions& opt) {
       record(t[i + 1]);
       if (opt.progress) opt.progress(t[i + 1], t.back());
     }
+    rec.wall_time_simulate = seconds(wall2, Clock::now());
     inst.terminate();
   }
-  rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rec.wall_time = seconds(wall0, Clock::now());
   return rec;
 }
 

@@ -2,6 +2,7 @@
 // resources/ folder): everything build_human and the occupant read from files.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <vector>
@@ -28,6 +29,8 @@ struct ModelData {
   contact::ContactLaw skin_law;                 // contact/skin.json: the skin's contact stress
   contact::BeltMaterial webbing;                // belts/webbing.json: belt force-strain
   forces::ThoraxData thorax;                    // thorax/thorax.json: the flexible thorax
+  std::uint64_t fingerprint = 0;  // FNV-1a 64 of every file under root (sorted paths and their
+                                  // bytes): equal data, equal fingerprint (the seated-start cache)
 };
 
 /// Reads every file of the model data from `root`. Throws std::runtime_error naming the missing

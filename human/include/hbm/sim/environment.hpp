@@ -204,11 +204,18 @@ class Environment {
 
   /// The histories at t = 0; `data` after forward_kinematics at q0.
   EnvironmentState initial_state(const Data& data) const;
+  /// Which of the environment's forces apply() adds (bits; the stiffness audit takes them apart).
+  enum Part : unsigned {
+    kSurfaces = 1,  // seat cushion and back, floor, head restraint, impactor
+    kBelts = 2,
+    kInternal = 4,  // contact between body parts
+    kAll = 7,
+  };
   /// Adds the environment's forces to data.f_ext; `data` after forward_kinematics with
   /// velocities. Fills `loads` if not null. Returns false (with `what` set to the stage and
-  /// body) if a force is not finite.
-  bool apply(Data& data, const EnvironmentState& state, EnvironmentLoads* loads,
-             std::string* what) const;
+  /// body) if a force is not finite. `parts`: which forces (Part bits).
+  bool apply(Data& data, const EnvironmentState& state, EnvironmentLoads* loads, std::string* what,
+             unsigned parts = kAll) const;
   /// The histories, once per accepted step.
   void update(const Data& data, EnvironmentState& state) const;
 

@@ -128,6 +128,15 @@ std::vector<JointAngle> parse_posture(std::string_view text);
 /// The text parse_posture reads back to the same angles (shortest round-trip numbers).
 std::string posture_text(const std::vector<JointAngle>& posture);
 
+/// How the seated start is computed (OccupantSimulation, "THE SEATED START").
+enum class SettleMethod : std::uint8_t {
+  Implicit,  // "implicit": dynamic relaxation by backward Euler, steps <= 1 ms (the default)
+  Explicit,  // "explicit": the time integrator of `integrator` (the method before issue 23)
+};
+/// "implicit" or "explicit" (exact); throws std::invalid_argument naming the value otherwise.
+SettleMethod parse_settle_method(std::string_view name);
+std::string_view settle_method_name(SettleMethod m);
+
 /// Posture maintenance (hbm/forces/posture.hpp): before t = 0 the body settles in its seat and
 /// belts under gravity with the actuated joints locked; the locks' torques then become Hill-type
 /// actuators' held torques.
@@ -139,6 +148,7 @@ struct PostureMaintenanceConfig {
   double omega_max = 10.0;   // rad/s, the Hill curve's velocity scale, > 0
   double lock_stiffness = 300.0;  // N m/rad, the locks while settling, > 0
   double lock_damping = 3.0;      // N m s/rad, >= 0
+  SettleMethod settle_method = SettleMethod::Implicit;
   bool operator==(const PostureMaintenanceConfig&) const = default;
 };
 
@@ -215,6 +225,38 @@ struct ForcePort {
   void add_force(Data& d, const Vec3& F) const;
 };
 
+/// The occupant's loads by group (the stiffness audit: OccupantSimulation::modes).
+enum class LoadGroup : std::uint8_t {
+  Gravity,          // gravity and the sled's acceleration (the base acceleration a0)
+  JointResistance,  // the joint laws (hbm/body/resistance.hpp)
+  Thorax,           // the flexible thorax's elements and couplings
+  Posture,          // posture maintenance: the locks or the actuators
+  Restraints,       // point restraints: scapulae, costovertebral
+  Ports,            // the port forces
+  Seat,             // contact surfaces: cushion, back, floor, head restraint, impactor
+  Belts,
+  BodyContact,  // contact between body parts
+};
+inline constexpr int kLoadGroupCount = 9;
+/// "gravity", "joint resistance", ... (LoadGroup order).
+std::string_view load_group_name(LoadGroup g);
+
+/// One eigenmode of the occupant linearised at a state (OccupantSimulation::modes).
+struct LinearMode {
+  double re = 0.0, im = 0.0;      // 1/s, the eigenvalue lambda of the first-order system (im >= 0)
+  double magnitude = 0.0;         // rad/s, |lambda|: what limits an explicit integrator's step
+  double frequency = 0.0;         // Hz, |lambda| / (2 pi)
+  double damping_ratio = 0.0;     // 1, -re / |lambda| (1 or more: an overdamped, real mode)
+  std::string coordinate;         // the joint coordinate of largest kinetic energy in the mode,
+                                  // "<joint> <tx|ty|tz|rx|ry|rz|x>" (joint frame axes), or
+                                  // "thorax Maxwell <i>" for a mode of the auxiliary states
+  std::string body;               // that coordinate's body
+  double coordinate_share = 0.0;  // 1, its share of the mode's kinetic energy
+  LoadGroup group = LoadGroup::Gravity;  // the load group that contributes most to the mode's
+                                         // accelerations, |J_g z| largest
+  double group_share = 0.0;              // 1, |J_g z| / sum over the groups
+};
+
 /// Thrown on a numerical failure of the simulation (see the header comment).
 class OccupantError : public std::runtime_error {
  public:
@@ -259,6 +301,8 @@ class OccupantModel {
   /// A 64-bit key of the config (FNV-1a over its values): states carry it, and a state made for
   /// another config is refused by OccupantSimulation::restore.
   std::uint64_t key() const { return key_; }
+  /// The model data's fingerprint (body::ModelData::fingerprint).
+  std::uint64_t data_fingerprint() const { return data_->fingerprint; }
 
   /// a0 = a_sled - g in model coordinates (m/s^2) for a sled acceleration in J211 (m/s^2).
   Vec3 base_acceleration(const Vec3& sled_acc_j211) const;
@@ -347,6 +391,10 @@ struct OccupantState {
   static OccupantState deserialize(std::span<const std::uint8_t> bytes);
 };
 
+/// Empties the process-wide cache of seated starts (OccupantSimulation, "THE SEATED START"): the
+/// next simulation of every key settles afresh. For tests and benchmarks of the settling.
+void clear_seated_start_cache();
+
 /// Joint loads of one load cell (see "OUTPUT SIGN CONVENTIONS").
 struct LoadCell {
   Vec3 force = Vec3::Zero();   // N, on the upper body from the lower, upper body's local J211
@@ -421,6 +469,22 @@ class OccupantSimulation {
   /// no sled acceleration, no port forces), then sets the actuators' torques to the locks' and
   /// starts at t = 0 from the settled configuration at rest. Throws OccupantError if the settling
   /// fails.
+  ///
+  /// THE SEATED START. The settling is a dynamic relaxation: the equations of motion, integrated
+  /// over settle_time with the histories updated every 5 ms and kinetic damping (every velocity
+  /// zeroed when the kinetic energy has passed a peak, checked every 5 ms). SettleMethod::Implicit
+  /// (the default) integrates them by backward Euler (hbm/sim/implicit.hpp) in steps of at most
+  /// 1 ms, halved where Newton fails; SettleMethod::Explicit by config().integrator (before
+  /// issue 23; the light cervical vertebrae and the joints' damping then hold the explicit
+  /// integrator at steps of about 1e-5 s, a minute of wall time). Both end in the same settled
+  /// state to within the path's own spread: a seated body on friction has no unique
+  /// equilibrium, and the relaxation's path decides which one it reaches (50M, NBDL set-up:
+  /// H-point within 0.05 mm, head CG within 0.25 mm, T1 within 0.2 mm of the explicit one).
+  /// The result is deterministic; a process-wide cache of seated starts (32 entries) keyed by the
+  /// config (without the integrator's options for the implicit method) and the model data's
+  /// content (body::ModelData::fingerprint) hands the same state again to every later
+  /// simulation with that key (settle_report().cached), bit-identical to what the settling
+  /// would compute.
   explicit OccupantSimulation(std::shared_ptr<const OccupantModel> model);
 
   /// What the settling did (zeros without posture maintenance).
@@ -429,6 +493,10 @@ class OccupantSimulation {
     Vec3 h_point_move = Vec3::Zero();  // m, J211 sled frame: the H-point's move while settling
     double final_speed = 0.0;          // m/s, the fastest body origin's speed at its end
     std::string fastest;               // that body
+    long steps = 0;                    // integrator steps taken
+    long evaluations = 0;              // evaluations of the loads and accelerations
+    long jacobians = 0;                // Jacobians built (implicit relaxation)
+    bool cached = false;               // taken from the cache of seated starts (no work)
   };
   const SettleReport& settle_report() const { return settle_; }
   ~OccupantSimulation();
@@ -466,12 +534,22 @@ class OccupantSimulation {
   /// (qdd = 0): rnea at the current state and loads. For quasi-static checks.
   NeckLumbarLoads held_loads() const;
 
+  /// The stiffness audit: the model linearised at the current state and inputs (forward
+  /// differences, hbm/sim/implicit.hpp), the `count` eigenmodes of the first-order system
+  /// d(dq, v, u)/dt of largest |lambda|, largest first, each with the coordinate and the load
+  /// group it belongs to (LinearMode). The histories are held. Throws OccupantError if the loads
+  /// are not finite. `undamped`: the velocity dependence of the loads (dampers, friction, the
+  /// Hill curve) left out, d(dv/dt)/dv = 0 and the Maxwell states frozen: the frequencies of
+  /// the springs and contacts alone, what limits a scheme that treats the damping implicitly.
+  std::vector<LinearMode> modes(int count, bool undamped = false);
+
   /// The integrator's work since construction / the last restore (summed over advance_to).
   Integrator::Stats stats() const;
 
  private:
   struct Impl;
   void settle();
+  void relax_to(double t_end);  // backward Euler to t_end, then the histories (settling)
   std::shared_ptr<const OccupantModel> model_;
   OccupantState state_;
   std::unique_ptr<Impl> impl_;

@@ -55,6 +55,11 @@ struct Recording {
   std::vector<double> time;                 ///< s, every communication point
   std::vector<std::vector<double>> values;  ///< values[j][i]: names[j] at time[i], SI
   double wall_time = 0.0;                   ///< s, instantiate to free
+  double wall_time_instantiate = 0.0;       ///< s, of it: fmi2Instantiate
+  double wall_time_initialize = 0.0;        ///< s, of it: the parameters set, then
+                                            ///< fmi2EnterInitializationMode to
+                                            ///< fmi2ExitInitializationMode (model, seated start)
+  double wall_time_simulate = 0.0;          ///< s, of it: the first fmi2DoStep to the last
 
   /// The channel of that name; throws std::invalid_argument naming it if there is none.
   const std::vector<double>& channel(std::string_view name) const;

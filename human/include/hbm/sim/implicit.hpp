@@ -1,0 +1,103 @@
+// Implicit time stepping of a mechanical system on its configuration manifold, and its
+// linearisation (the stiffness audit and the seated start use both).
+//
+// THE SYSTEM (MechanicalSystem). A configuration q (nq values, unit quaternions among them) with
+// a retraction q (+) dq by a tangent vector dq (nv values: rad, m), a velocity v (nv, rad/s, m/s)
+// in the same tangent coordinates (dq/dt = v), and first-order auxiliary states u (na):
+//   dv/dt = a(t, q, v, u),   du/dt = w(t, q, v, u).
+//
+// LINEARISATION (jacobian()). J = d(a, w) / d(dq, v, u), a dense (nv + na) x (2 nv + na) matrix,
+// columns [dq | v | u], by forward differences: column j = (f(x + eps_j e_j) - f(x)) / eps_j,
+// dq perturbed through the retraction, eps_j = kFdStep (1 + |x_j|) (kFdStep = 1e-7: rad, m, m/s
+// and the auxiliary states' units alike). 2 nv + na + 1 evaluations of the rates.
+//
+// BACKWARD (IMPLICIT) EULER with modified Newton (step()):
+//   v1 = v0 + h a(t1, q1, v1, u1),   u1 = u0 + h w(t1, q1, v1, u1),   q1 = q0 (+) h v1
+// in the unknowns x = (v1, u1), from the guess x = (v0, u0). The Newton matrix is
+//   N = I - h [ J_v + h J_q , J_u ]      (rows a and w; J_q, J_v, J_u the column blocks of J)
+// with J kept from step to step while Newton converges within Options::slow_iterations,
+// rebuilt at the next step's start otherwise, and rebuilt at once when an iteration stops
+// contracting (a correction larger than 0.9 times the previous one) (Hairer & Wanner, Solving ODEs
+// II, IV.8: the simplified Newton iteration). Newton has converged when the WRMS norm of its last
+// correction, weights 1 / (rtol |x_i| + atol), is at most 1. A step whose Newton iteration fails
+// with a fresh Jacobian returns false and leaves the state as it was: the caller takes a smaller
+// step. The method is first order and L-stable: every mode with h |lambda| >> 1 is damped out,
+// which is what a dynamic relaxation to rest wants and what a crash's transient does not (it is not
+// the crash integrator).
+//
+// Deterministic: the same calls give the same results bit for bit (no threads, no randomness).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+namespace hbm::sim {
+
+/// A second-order system on a manifold with auxiliary first-order states (see the header).
+class MechanicalSystem {
+ public:
+  virtual ~MechanicalSystem() = default;
+  virtual int nq() const = 0;  // configuration size
+  virtual int nv() const = 0;  // tangent (velocity) size
+  virtual int na() const = 0;  // auxiliary states, >= 0
+  /// out = q (+) dq (a configuration, normalised); dq in tangent coordinates (nv).
+  virtual void retract(const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                       Eigen::VectorXd& out) = 0;
+  /// a (nv) and w (na) at (t, q, v, u); false when a value is not finite.
+  virtual bool rates(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                     const Eigen::VectorXd& u, Eigen::VectorXd& a, Eigen::VectorXd& w) = 0;
+};
+
+/// The state of a MechanicalSystem.
+struct MechanicalState {
+  Eigen::VectorXd q;  // (nq) configuration
+  Eigen::VectorXd v;  // (nv) rad/s, m/s
+  Eigen::VectorXd u;  // (na) auxiliary states
+};
+
+inline constexpr double kFdStep = 1e-7;  // relative forward-difference step (see the header)
+
+/// J = d(a, w)/d(dq, v, u) at (t, x), (nv + na) x (2 nv + na), by forward differences. Returns
+/// false (J unspecified) when an evaluation is not finite.
+bool jacobian(MechanicalSystem& sys, double t, const MechanicalState& x, Eigen::MatrixXd& J);
+
+/// Backward Euler with simplified Newton (see the header).
+class ImplicitEuler {
+ public:
+  struct Options {
+    double rtol = 1e-5;       // 1, Newton's relative tolerance on (v, u)
+    double atol = 1e-5;       // m/s, rad/s (and the auxiliary states' units): absolute
+    int max_iterations = 10;  // Newton iterations per attempt
+    int slow_iterations = 8;  // an accepted step that needed more: rebuild J at the next step
+  };
+  struct Stats {
+    long steps = 0;        // accepted steps
+    long evaluations = 0;  // calls of rates(), Jacobians included
+    long jacobians = 0;    // Jacobians built
+    long factorizations = 0;
+    long failures = 0;  // step attempts whose Newton iteration failed
+  };
+
+  ImplicitEuler(MechanicalSystem& sys, Options options);
+  ImplicitEuler(MechanicalSystem& sys) : ImplicitEuler(sys, Options{}) {}
+
+  /// One step of h (s, > 0) from (t, x): x becomes the state at t + h and true is returned, or
+  /// false and x is unchanged (Newton did not converge even with a fresh Jacobian).
+  bool step(double t, double h, MechanicalState& x);
+  /// Drops the kept Jacobian (the next step builds one): after a jump of the state or the loads.
+  void invalidate() { have_jacobian_ = false; }
+  const Stats& stats() const { return stats_; }
+
+ private:
+  bool attempt(double t, double h, MechanicalState& x);
+  MechanicalSystem& sys_;
+  Options opt_;
+  Stats stats_;
+  Eigen::MatrixXd J_, N_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  bool have_jacobian_ = false;
+  double h_factored_ = 0.0;
+  Eigen::VectorXd q1_, v1_, u1_, a_, w_, r_, dx_, hv_;
+};
+
+}  // namespace hbm::sim

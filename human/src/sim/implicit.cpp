@@ -1,0 +1,124 @@
+// Implicit stepping and forward-difference linearisation; see hbm/sim/implicit.hpp.
+#include "hbm/sim/implicit.hpp"
+
+#include <cmath>
+
+namespace hbm::sim {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+bool jacobian(MechanicalSystem& sys, double t, const MechanicalState& x, MatrixXd& J) {
+  const int nv = sys.nv(), na = sys.na();
+  J.resize(nv + na, 2 * nv + na);
+  VectorXd a0(nv), w0(na), a(nv), w(na);
+  if (!sys.rates(t, x.q, x.v, x.u, a0, w0)) return false;
+  VectorXd dq = VectorXd::Zero(nv), q(x.q.size()), v = x.v, u = x.u;
+  const auto column = [&](int c, double eps) {
+    J.col(c).head(nv) = (a - a0) / eps;
+    J.col(c).tail(na) = (w - w0) / eps;
+  };
+  for (int j = 0; j < nv; ++j) {
+    const double eps = kFdStep;  // rad or m about the current configuration
+    dq[j] = eps;
+    sys.retract(x.q, dq, q);
+    dq[j] = 0.0;
+    if (!sys.rates(t, q, x.v, x.u, a, w)) return false;
+    column(j, eps);
+  }
+  for (int j = 0; j < nv; ++j) {
+    const double eps = kFdStep * (1.0 + std::abs(x.v[j]));
+    v[j] = x.v[j] + eps;
+    const double h = v[j] - x.v[j];  // the step actually taken (rounding)
+    if (!sys.rates(t, x.q, v, x.u, a, w)) return false;
+    v[j] = x.v[j];
+    column(nv + j, h);
+  }
+  for (int j = 0; j < na; ++j) {
+    const double eps = kFdStep * (1.0 + std::abs(x.u[j]));
+    u[j] = x.u[j] + eps;
+    const double h = u[j] - x.u[j];
+    if (!sys.rates(t, x.q, x.v, u, a, w)) return false;
+    u[j] = x.u[j];
+    column(2 * nv + j, h);
+  }
+  return J.allFinite();
+}
+
+ImplicitEuler::ImplicitEuler(MechanicalSystem& sys, Options options) : sys_(sys), opt_(options) {}
+
+bool ImplicitEuler::step(double t, double h, MechanicalState& x) {
+  const bool kept = have_jacobian_;
+  if (attempt(t, h, x)) return true;
+  ++stats_.failures;
+  have_jacobian_ = false;
+  if (kept) {
+    // The kept Jacobian may be what failed: once more with a fresh one.
+    if (attempt(t, h, x)) return true;
+    ++stats_.failures;
+    have_jacobian_ = false;
+  }
+  return false;
+}
+
+bool ImplicitEuler::attempt(double t, double h, MechanicalState& x) {
+  const int nv = sys_.nv(), na = sys_.na(), n = nv + na;
+  if (!have_jacobian_) {
+    const long before = stats_.evaluations;
+    if (!jacobian(sys_, t, x, J_)) return false;
+    stats_.evaluations = before + 2 * nv + na + 1;
+    ++stats_.jacobians;
+    have_jacobian_ = true;
+    h_factored_ = 0.0;
+  }
+  if (h != h_factored_) {
+    N_ = -h * J_.rightCols(nv + na);  // columns v and u
+    N_.leftCols(nv) -= h * h * J_.leftCols(nv);
+    N_.diagonal().array() += 1.0;
+    lu_.compute(N_);
+    ++stats_.factorizations;
+    h_factored_ = h;
+  }
+  v1_ = x.v;
+  u1_ = x.u;
+  r_.resize(n);
+  double prev = 0.0;
+  for (int it = 0; it < opt_.max_iterations; ++it) {
+    hv_ = h * v1_;
+    sys_.retract(x.q, hv_, q1_);
+    ++stats_.evaluations;
+    if (!sys_.rates(t + h, q1_, v1_, u1_, a_, w_)) return false;
+    r_.head(nv) = v1_ - x.v - h * a_;
+    r_.tail(na) = u1_ - x.u - h * w_;
+    dx_ = lu_.solve(r_);
+    if (!dx_.allFinite()) return false;
+    v1_ -= dx_.head(nv);
+    u1_ -= dx_.tail(na);
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double xi = i < nv ? v1_[i] : u1_[i - nv];
+      const double e = dx_[i] / (opt_.rtol * std::abs(xi) + opt_.atol);
+      s += e * e;
+    }
+    const double norm = std::sqrt(s / n);
+    if (it > 0) {
+      if (norm > 0.9 * prev) return false;  // not contracting
+    }
+    prev = norm;
+    if (norm <= 1.0) {
+      hv_ = h * v1_;
+      sys_.retract(x.q, hv_, q1_);
+      x.q = q1_;
+      x.v = v1_;
+      x.u = u1_;
+      // Slow convergence: the Jacobian no longer describes the system; rebuild it at the next
+      // step's start (a Jacobian costs about 2 nv evaluations, an iteration one).
+      if (it >= opt_.slow_iterations) have_jacobian_ = false;
+      ++stats_.steps;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace hbm::sim

@@ -1,0 +1,126 @@
+// The seated start (issue 23): the settling by implicit relaxation against the explicit one, the
+// cache of seated starts, and the stiffness audit (label "loadcase": whole-body settlings).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "hbm/sim/occupant.hpp"
+
+using namespace hbm;
+
+namespace {
+
+sim::OccupantConfig nbdl_seat() {
+  sim::OccupantConfig c;
+  c.environment.seat.enabled = true;
+  c.environment.belts.system = sim::BeltSystem::NbdlHarness;
+  c.environment.internal_contact = true;
+  c.posture_maintenance.enabled = true;
+  return c;
+}
+
+}  // namespace
+
+TEST(SeatedStart, ImplicitRelaxationAgreesWithTheExplicitSettling) {
+  // The 0.5 s of settling of the NBDL set-up both ways (the shipped settle_time is 2.5 s; the
+  // explicit settling of 2.5 s takes a minute or more, of 0.5 s a fraction of it). The body
+  // drops into the fitted seat and harness, the arms swing down: the most dynamic part.
+  for (double T : {0.5}) {
+    sim::OccupantConfig ci = nbdl_seat();
+    ci.posture_maintenance.settle_time = T;
+    sim::OccupantConfig ce = ci;
+    ce.posture_maintenance.settle_method = sim::SettleMethod::Explicit;
+    sim::OccupantSimulation si(std::make_shared<const sim::OccupantModel>(ci));
+    sim::OccupantSimulation se(std::make_shared<const sim::OccupantModel>(ce));
+    const auto oi = si.outputs(), oe = se.outputs();
+    const double dh = (oi.pelvis_position - oe.pelvis_position).norm();
+    const double dhead = (oi.head_cg_position - oe.head_cg_position).norm();
+    const double dt1 = (oi.t1_position - oe.t1_position).norm();
+    std::printf(
+        "settle %.1f s: implicit %ld steps, %ld evaluations, %ld Jacobians; explicit %ld steps, "
+        "%ld evaluations; H-point %.3f mm, head CG %.3f mm, T1 %.3f mm apart; H-point moved "
+        "%.2f (implicit) and %.2f mm (explicit)\n",
+        T, si.settle_report().steps, si.settle_report().evaluations, si.settle_report().jacobians,
+        se.settle_report().steps, se.settle_report().evaluations, dh * 1e3, dhead * 1e3, dt1 * 1e3,
+        si.settle_report().h_point_move.norm() * 1e3, se.settle_report().h_point_move.norm() * 1e3);
+    EXPECT_LT(dh, 1e-3);
+    EXPECT_LT(dhead, 1e-3);
+    EXPECT_LT(dt1, 1e-3);
+    // The implicit relaxation does the work of the explicit one in a small share of the
+    // evaluations (the explicit integrator is held at steps of about 1e-5 s).
+    EXPECT_LT(si.settle_report().evaluations, se.settle_report().evaluations / 10);
+    // Both start at rest, the held torques equal to within the settled states' difference.
+    const auto& ti = si.state().posture.torque;
+    const auto& te = se.state().posture.torque;
+    ASSERT_EQ(ti.size(), te.size());
+    for (size_t k = 0; k < ti.size(); ++k)
+      EXPECT_LT((ti[k] - te[k]).norm(), 0.5 + 0.05 * te[k].norm())
+          << si.model().posture().joints()[k];
+  }
+}
+
+TEST(SeatedStart, TheCacheGivesTheSettledStateBitForBit) {
+  sim::OccupantConfig c = nbdl_seat();
+  c.posture_maintenance.settle_time = 0.3;
+  c.gravity = 9.80665;  // a key no other test of this process uses
+  sim::clear_seated_start_cache();
+  sim::OccupantSimulation a(std::make_shared<const sim::OccupantModel>(c));
+  EXPECT_FALSE(a.settle_report().cached);
+  // Another model of the same config, as another FMU instance builds: taken from the cache.
+  sim::OccupantSimulation b(std::make_shared<const sim::OccupantModel>(c));
+  EXPECT_TRUE(b.settle_report().cached);
+  EXPECT_EQ(a.state(), b.state());
+  EXPECT_EQ(a.settle_report().h_point_move, b.settle_report().h_point_move);
+  // Computed afresh, the settling gives the same bits: the cache hands out what it would.
+  sim::clear_seated_start_cache();
+  sim::OccupantSimulation d(std::make_shared<const sim::OccupantModel>(c));
+  EXPECT_FALSE(d.settle_report().cached);
+  EXPECT_EQ(a.state(), d.state());
+  // Another integrator does not change the implicit seated start: still a hit, the state's key
+  // that of its own model.
+  sim::OccupantConfig c2 = c;
+  c2.integrator.rtol = 1e-5;
+  auto m2 = std::make_shared<const sim::OccupantModel>(c2);
+  sim::OccupantSimulation e(m2);
+  EXPECT_TRUE(e.settle_report().cached);
+  EXPECT_EQ(e.state().model_key, m2->key());
+  EXPECT_EQ(e.state().y, a.state().y);
+  // Another set-up is another seated start.
+  sim::OccupantConfig c3 = c;
+  c3.environment.belts.pretension = 20.0;
+  sim::OccupantSimulation f(std::make_shared<const sim::OccupantModel>(c3));
+  EXPECT_FALSE(f.settle_report().cached);
+  EXPECT_NE(f.state().y, a.state().y);
+}
+
+TEST(SeatedStart, StiffnessAuditNamesTheStiffestModes) {
+  sim::OccupantConfig c = nbdl_seat();
+  c.posture_maintenance.settle_time = 0.3;
+  sim::OccupantSimulation s(std::make_shared<const sim::OccupantModel>(c));
+  const auto full = s.modes(10);
+  const auto springs = s.modes(10, true);
+  ASSERT_EQ(full.size(), 10u);
+  ASSERT_EQ(springs.size(), 10u);
+  for (const auto* modes : {&full, &springs})
+    for (size_t i = 0; i < modes->size(); ++i) {
+      const sim::LinearMode& m = (*modes)[i];
+      EXPECT_TRUE(std::isfinite(m.magnitude));
+      if (i > 0) {
+        EXPECT_LE(m.magnitude, (*modes)[i - 1].magnitude);
+      }
+      EXPECT_NEAR(m.frequency, m.magnitude / (2.0 * M_PI), 1e-9 * m.magnitude);
+      EXPECT_FALSE(m.coordinate.empty());
+      EXPECT_GT(m.coordinate_share, 0.0);
+      EXPECT_LE(m.coordinate_share, 1.0);
+      EXPECT_GT(m.group_share, 0.0);
+      EXPECT_LE(m.group_share, 1.0);
+    }
+  // The body at rest is stable: no mode grows faster than rounding allows.
+  for (const auto& m : full) EXPECT_LT(m.re, 1e-6 * m.magnitude) << m.coordinate;
+  // Without the loads' velocity dependence the modes are undamped oscillations (real part 0 to
+  // the differences' accuracy) and slower than the damped spectrum's fastest.
+  for (const auto& m : springs) EXPECT_LT(std::abs(m.re), 1e-3 * m.magnitude) << m.coordinate;
+  EXPECT_LT(springs.front().magnitude, full.front().magnitude);
+}
