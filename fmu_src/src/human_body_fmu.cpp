@@ -370,7 +370,7 @@ bool ensure_simulation(Instance& c, const char* fn) {
       const int pm =
           pick("posture_maintenance", p.posture_maintenance, {"off", "spine_hips", "all"});
       const int sm = pick("posture_maintenance.settle_method", p.posture_maintenance_settle_method,
-                          {"implicit", "explicit"});
+                          {"implicit", "integrator"});
       if (seat < 0 || place < 0 || floor < 0 || hr < 0 || imp < 0 || internal < 0 || slip < 0 ||
           pm < 0 || sm < 0)
         return false;
@@ -379,7 +379,7 @@ bool ensure_simulation(Instance& c, const char* fn) {
       cfg.posture_maintenance.all_joints = pm == 2;
       cfg.posture_maintenance.settle_time = p.posture_maintenance_settle;
       cfg.posture_maintenance.settle_method =
-          sm == 0 ? hbm::sim::SettleMethod::Implicit : hbm::sim::SettleMethod::Explicit;
+          sm == 0 ? hbm::sim::SettleMethod::Implicit : hbm::sim::SettleMethod::Integrator;
       e.belts.slip = slip == 1;
       e.seat.enabled = seat > 0;
       e.seat.back = seat == 1;

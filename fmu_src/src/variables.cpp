@@ -264,8 +264,9 @@ Table build_table() {
                    "Magnitude of gravity, along the sled's down axis (+z J211); 0 to 100");
   b.real_parameter("integrator.rtol", &Parameters::integrator_rtol, "",
                    "OccupantConfig.integrator.rtol",
-                   "Relative tolerance of the integrator (ARKODE ERK), > 0; replaced by the "
-                   "tolerance of fmi2SetupExperiment when that is defined");
+                   "Relative tolerance of the integrator, > 0 (1e-3 for the default ros2; the "
+                   "reference solution is cvode_bdf at 1e-8); replaced by the tolerance of "
+                   "fmi2SetupExperiment when that is defined");
   b.real_parameter("integrator.atol", &Parameters::integrator_atol, "",
                    "OccupantConfig.integrator.atol",
                    "Absolute tolerance of the integrator, >= 0, in the state's units (m, rad, "
@@ -275,8 +276,11 @@ Table build_table() {
                    "Largest internal step of the integrator, 0 to 1 s (0 = no limit)");
   b.string_parameter("integrator.method", &Parameters::integrator_method,
                      "OccupantConfig.integrator.method",
-                     "Integrator: arkode_erk (adaptive Dormand-Prince 5(4), the default), "
-                     "cvode_adams, cvode_bdf, or rk4 (classical Runge-Kutta, fixed step 0.1 ms)");
+                     "Integrator: ros2 (linearly implicit Rosenbrock W-method of order 2, stable "
+                     "across the body's stiff damping: the default), arkode_erk (adaptive "
+                     "Dormand-Prince 5(4), the default before issue 23), cvode_adams, cvode_bdf "
+                     "(the reference at integrator.rtol 1e-8), or rk4 (classical Runge-Kutta, "
+                     "fixed step 0.1 ms)");
   b.string_parameter("posture", &Parameters::posture, "OccupantConfig.posture",
                      "Initial posture offsets from the reference seated posture, by joint name: "
                      "'joint=rx,ry,rz' entries (rotation vector in the joint frame, rad: x "

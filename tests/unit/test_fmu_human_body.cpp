@@ -5,6 +5,8 @@
 // than real time in Release, ASan 10x slower again).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -85,7 +87,7 @@ TEST(FmuHumanBody, ModelDescriptionFromTheTable) {
   EXPECT_EQ(md.variable("body.preset").type, hbm::master::VariableType::String);
   EXPECT_EQ(md.variable("body.preset").start, "50M");
   EXPECT_EQ(md.variable("gravity").start, "9.81");
-  EXPECT_EQ(md.variable("integrator.method").start, "arkode_erk");
+  EXPECT_EQ(md.variable("integrator.method").start, "ros2");
   EXPECT_EQ(md.variable("posture").type, hbm::master::VariableType::String);
   EXPECT_EQ(md.variable("posture").start, "");
   EXPECT_EQ(md.variable("seat").start, "none");
@@ -485,35 +487,57 @@ TEST(FmuHumanBody, TwoInstancesAndTwoThreadsGiveIdenticalResults) {
 
 TEST(FmuHumanBody, CommunicationStepsAgreeWithinTheIntegratorTolerance) {
   // 10 ms of the drive() inputs with communication steps of 0.1 ms, 1 ms and an irregular mix:
-  // the kinematics at 10 ms agree within 10 (rtol x 1 m + atol) (default rtol 1e-6, atol 1e-8;
-  // positions are of the order of 1 m, angles of 1 rad). The internal integrator restarts at
-  // every step (for bit-identical FMU states), so the runs are not identical.
+  // the kinematics at 10 ms agree within 10 (rtol x 1 m + atol) (positions are of the order of
+  // 1 m, angles of 1 rad), for the former default (ARKODE ERK, rtol 1e-6, atol 1e-8) and the
+  // default (ros2 at its default tolerances). The internal steps follow the
+  // communication steps (the SUNDIALS methods restart at every step, for bit-identical FMU
+  // states; ros2 takes powers of two of each), so the runs are not identical.
   const std::vector<std::string> names = {"head.cg.pos.x", "head.cg.pos.z", "t1.pos.x",
                                           "pelvis.pos.x",  "head.angle.y",  "t1.angle.y"};
-  auto run = [&](const std::vector<double>& hs) {
-    Raw r;
-    EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
-    drive(r);
-    double t = 0.0;
-    for (double h : hs) {
-      EXPECT_EQ(r.f.DoStep(r.c, t, h, fmi2True), fmi2OK) << r.log.all();
-      t += h;
-    }
-    std::vector<double> v;
-    for (const auto& n : names) v.push_back(r.get(n));
-    return v;
+  // The default integrator's tolerances, as the model description declares them.
+  const auto& md = fmu().description();
+  const double def_rtol = std::stod(md.variable("integrator.rtol").start.value());
+  const double def_atol = std::stod(md.variable("integrator.atol").start.value());
+  struct Method {
+    const char* name;
+    double rtol, atol;
   };
-  const std::vector<double> fine = run(std::vector<double>(100, 1e-4));
-  const std::vector<double> coarse = run(std::vector<double>(10, 1e-3));
-  const std::vector<double> mix =
-      run({0.5e-3, 1.5e-3, 0.2e-3, 2.8e-3, 1e-3, 0.7e-3, 1.3e-3, 2e-3});  // sums to 10 ms
-  const double tol = 10.0 * (1e-6 * 1.0 + 1e-8);
-  for (size_t i = 0; i < names.size(); ++i) {
-    EXPECT_NEAR(coarse[i], fine[i], tol) << names[i];
-    EXPECT_NEAR(mix[i], fine[i], tol) << names[i];
+  for (const Method& method :
+       {Method{"arkode_erk", 1e-6, 1e-8}, Method{"ros2", def_rtol, def_atol}}) {
+    auto run = [&](const std::vector<double>& hs) {
+      Raw r;
+      EXPECT_EQ(r.set("integrator.rtol", method.rtol), fmi2OK);
+      EXPECT_EQ(r.set("integrator.atol", method.atol), fmi2OK);
+      const fmi2ValueReference ref = vr("integrator.method");
+      const fmi2String value = method.name;
+      EXPECT_EQ(r.f.SetString(r.c, &ref, 1, &value), fmi2OK);
+      EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
+      drive(r);
+      double t = 0.0;
+      for (double h : hs) {
+        EXPECT_EQ(r.f.DoStep(r.c, t, h, fmi2True), fmi2OK) << r.log.all();
+        t += h;
+      }
+      std::vector<double> v;
+      for (const auto& n : names) v.push_back(r.get(n));
+      return v;
+    };
+    const std::vector<double> fine = run(std::vector<double>(100, 1e-4));
+    const std::vector<double> coarse = run(std::vector<double>(10, 1e-3));
+    const std::vector<double> mix =
+        run({0.5e-3, 1.5e-3, 0.2e-3, 2.8e-3, 1e-3, 0.7e-3, 1.3e-3, 2e-3});  // sums to 10 ms
+    const double tol = 10.0 * (method.rtol * 1.0 + method.atol);
+    double worst = 0.0;
+    for (size_t i = 0; i < names.size(); ++i) {
+      EXPECT_NEAR(coarse[i], fine[i], tol) << method.name << " " << names[i];
+      EXPECT_NEAR(mix[i], fine[i], tol) << method.name << " " << names[i];
+      worst = std::max({worst, std::abs(coarse[i] - fine[i]), std::abs(mix[i] - fine[i])});
+    }
+    std::printf("%s: communication steps agree within %.3g (tolerance %.3g)\n", method.name, worst,
+                tol);
+    // The run moved: the comparison is not between resting bodies.
+    EXPECT_GT(std::abs(fine[0] - run({1e-4})[0]), 1e-3);
   }
-  // The run moved: the comparison is not between resting bodies.
-  EXPECT_GT(std::abs(fine[0] - run({1e-4})[0]), 100.0 * tol);
 }
 
 TEST(FmuHumanBody, SerializedStateContinuesBitIdentically) {

@@ -147,3 +147,71 @@ TEST(Implicit, DeterministicBitForBit) {
   EXPECT_EQ(a.v, b.v);
   EXPECT_EQ(a.u, b.u);
 }
+
+namespace {
+
+// Integrates the chain over [0, T] with ROS2 in n equal steps, the Jacobian J kept throughout.
+MechanicalState ros2_run(Chain& s, const MatrixXd& J, double T, int n) {
+  Ros2 ros(s);
+  ros.set_jacobian(J);
+  MechanicalState x = start(), out;
+  const double h = T / n;
+  for (int i = 0; i < n; ++i) {
+    double err = 0.0;
+    EXPECT_TRUE(ros.step(i * h, h, x, out, 1e-6, 1e-9, err));
+    x = out;
+  }
+  return x;
+}
+
+}  // namespace
+
+TEST(Implicit, Ros2IsSecondOrderWithTheExactJacobian) {
+  Chain s;
+  const MatrixXd J = s.exact();
+  const MechanicalState ref = ros2_run(s, J, 0.5, 20000);
+  const double e1 = (ros2_run(s, J, 0.5, 100).q - ref.q).norm();
+  const double e2 = (ros2_run(s, J, 0.5, 200).q - ref.q).norm();
+  EXPECT_GT(e1, 0.0);
+  EXPECT_NEAR(e1 / e2, 4.0, 0.4);
+}
+
+TEST(Implicit, Ros2IsSecondOrderWithAnyJacobian) {
+  // A W-method: the order does not depend on the matrix (here the Jacobian of a system with
+  // other constants, and zero).
+  Chain s, other;
+  other.k1 = 300.0;
+  other.c2 = 5.0;
+  other.tau = 0.02;
+  for (const MatrixXd& J : {other.exact(), MatrixXd(MatrixXd::Zero(3, 5))}) {
+    const MechanicalState ref = ros2_run(s, J, 0.5, 20000);
+    const double e1 = (ros2_run(s, J, 0.5, 200).q - ref.q).norm();
+    const double e2 = (ros2_run(s, J, 0.5, 400).q - ref.q).norm();
+    EXPECT_NEAR(e1 / e2, 4.0, 0.5);
+  }
+}
+
+TEST(Implicit, Ros2IsStableFarBeyondTheExplicitLimit) {
+  // The stiff chain (|lambda| up to 2e6 1/s) in steps of 10 ms with its exact Jacobian: it ends
+  // at rest at the static equilibrium.
+  Chain s;
+  s.k1 = 1e6;
+  s.k2 = 5e5;
+  s.c1 = 2e3;
+  s.c2 = 1e3;
+  const MechanicalState x = ros2_run(s, s.exact(), 2.0, 200);
+  EXPECT_LT(x.v.norm(), 1e-6);
+  EXPECT_NEAR(x.u[0], x.q[0], 1e-9);
+}
+
+TEST(Implicit, Ros2ErrorEstimateFollowsTheStep) {
+  // The estimate is of the first-order solution's local error, O(h^2): halving h quarters it.
+  Chain s;
+  Ros2 ros(s);
+  ros.set_jacobian(s.exact());
+  MechanicalState out;
+  double e1 = 0.0, e2 = 0.0;
+  ASSERT_TRUE(ros.step(0.0, 2e-3, start(), out, 0.0, 1.0, e1));
+  ASSERT_TRUE(ros.step(0.0, 1e-3, start(), out, 0.0, 1.0, e2));
+  EXPECT_NEAR(e1 / e2, 4.0, 0.4);
+}

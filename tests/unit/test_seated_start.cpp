@@ -31,7 +31,11 @@ TEST(SeatedStart, ImplicitRelaxationAgreesWithTheExplicitSettling) {
     sim::OccupantConfig ci = nbdl_seat();
     ci.posture_maintenance.settle_time = T;
     sim::OccupantConfig ce = ci;
-    ce.posture_maintenance.settle_method = sim::SettleMethod::Explicit;
+    ce.posture_maintenance.settle_method = sim::SettleMethod::Integrator;
+    // The explicit integrator of the settling before issue 23 (the former default).
+    ce.integrator.method = sim::Method::ArkodeErk;
+    ce.integrator.rtol = 1e-6;
+    ce.integrator.atol = 1e-8;
     sim::OccupantSimulation si(std::make_shared<const sim::OccupantModel>(ci));
     sim::OccupantSimulation se(std::make_shared<const sim::OccupantModel>(ce));
     const auto oi = si.outputs(), oe = se.outputs();

@@ -1,6 +1,7 @@
 // Implicit stepping and forward-difference linearisation; see hbm/sim/implicit.hpp.
 #include "hbm/sim/implicit.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hbm::sim {
@@ -119,6 +120,80 @@ bool ImplicitEuler::attempt(double t, double h, MechanicalState& x) {
     }
   }
   return false;
+}
+
+void Ros2::set_jacobian(const MatrixXd& J) {
+  J_ = J;
+  lus_.clear();
+}
+
+const Eigen::PartialPivLU<MatrixXd>& Ros2::factor(double h) {
+  for (const auto& [hh, lu] : lus_)
+    if (hh == h) return lu;
+  const int nv = sys_.nv(), na = sys_.na();
+  const double gh = kGamma * h;
+  MatrixXd N = -gh * J_.rightCols(nv + na);
+  N.leftCols(nv) -= gh * gh * J_.leftCols(nv);
+  N.diagonal().array() += 1.0;
+  if (static_cast<int>(lus_.size()) >= kFactorizations) lus_.erase(lus_.begin());
+  lus_.emplace_back(h, Eigen::PartialPivLU<MatrixXd>(N));
+  ++factorizations_;
+  return lus_.back().second;
+}
+
+void Ros2::solve(const Eigen::PartialPivLU<MatrixXd>& lu, double gh, const VectorXd& F,
+                 VectorXd& k) {
+  // F = (F_q, F_v, F_u): k_vu = N^-1 (F_vu + gh J_q F_q), k_q = F_q + gh k_v.
+  const int nv = sys_.nv(), na = sys_.na();
+  rhs_ = F.tail(nv + na) + gh * (J_.leftCols(nv) * F.head(nv));
+  k.resize(2 * nv + na);
+  k.tail(nv + na) = lu.solve(rhs_);
+  k.head(nv) = F.head(nv) + gh * k.segment(nv, nv);
+}
+
+bool Ros2::step(double t, double h, const MechanicalState& x, MechanicalState& out, double rtol,
+                double atol, double& err) {
+  const int nv = sys_.nv(), na = sys_.na(), n = 2 * nv + na;
+  const auto& lu = factor(h);
+  const double gh = kGamma * h;
+  // Stage 1 at z_n.
+  F_.resize(n);
+  ++evaluations_;
+  if (!sys_.rates(t, x.q, x.v, x.u, a_, w_)) return false;
+  F_ << x.v, a_, w_;
+  solve(lu, gh, F_, k1_);
+  if (!k1_.allFinite()) return false;
+  // Stage 2 at z_n + h k1.
+  dq_ = h * k1_.head(nv);
+  sys_.retract(x.q, dq_, x2_.q);
+  x2_.v = x.v + h * k1_.segment(nv, nv);
+  x2_.u = x.u + h * k1_.tail(na);
+  ++evaluations_;
+  if (!sys_.rates(t + h, x2_.q, x2_.v, x2_.u, a_, w_)) return false;
+  v_ = x2_.v;
+  sys_.tangent_rate(dq_, v_);
+  F_ << v_, a_, w_;
+  F_ -= 2.0 * k1_;
+  solve(lu, gh, F_, k2_);
+  if (!k2_.allFinite()) return false;
+  // The solution and the error estimate.
+  dq_ = h * (1.5 * k1_.head(nv) + 0.5 * k2_.head(nv));
+  sys_.retract(x.q, dq_, out.q);
+  out.v = x.v + h * (1.5 * k1_.segment(nv, nv) + 0.5 * k2_.segment(nv, nv));
+  out.u = x.u + h * (1.5 * k1_.tail(na) + 0.5 * k2_.tail(na));
+  double s = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double e = 0.5 * h * (k1_[i] + k2_[i]);
+    double scale = 1.0;
+    if (i >= nv && i < 2 * nv)
+      scale = std::max(std::abs(x.v[i - nv]), std::abs(out.v[i - nv]));
+    else if (i >= 2 * nv)
+      scale = std::max(std::abs(x.u[i - 2 * nv]), std::abs(out.u[i - 2 * nv]));
+    const double r = e / (atol + rtol * scale);
+    s += r * r;
+  }
+  err = std::sqrt(s / n);
+  return std::isfinite(err) && out.q.allFinite() && out.v.allFinite() && out.u.allFinite();
 }
 
 }  // namespace hbm::sim

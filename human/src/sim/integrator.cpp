@@ -228,8 +228,9 @@ Method parse_method(std::string_view name) {
   if (name == "cvode_adams") return Method::CvodeAdams;
   if (name == "arkode_erk") return Method::ArkodeErk;
   if (name == "rk4") return Method::Rk4;
+  if (name == "ros2") return Method::Ros2;
   throw std::invalid_argument("unknown integration method \"" + std::string(name) +
-                              "\"; valid methods: cvode_bdf, cvode_adams, arkode_erk, rk4");
+                              "\"; valid methods: cvode_bdf, cvode_adams, arkode_erk, rk4, ros2");
 }
 
 std::string_view method_name(Method m) {
@@ -242,6 +243,8 @@ std::string_view method_name(Method m) {
       return "arkode_erk";
     case Method::Rk4:
       return "rk4";
+    case Method::Ros2:
+      return "ros2";
   }
   return "unknown";
 }
@@ -317,6 +320,7 @@ Integrator::Impl::Impl(OdeSystem& s, const IntegratorOptions& o) : sys(s), opt(o
     case Method::CvodeAdams:
     case Method::ArkodeErk:
     case Method::Rk4:
+    case Method::Ros2:
       break;
     default:
       bad_arg("IntegratorOptions::method = " + std::to_string(static_cast<int>(opt.method)) +
@@ -338,7 +342,8 @@ Integrator::Impl::Impl(OdeSystem& s, const IntegratorOptions& o) : sys(s), opt(o
   k3.setZero(n);
   k4.setZero(n);
   ytmp.setZero(n);
-  if (opt.method == Method::Rk4) return;  // no SUNDIALS objects needed
+  // No SUNDIALS objects for RK4, nor for ROS2 (a MechanicalSystem method, driven elsewhere).
+  if (opt.method == Method::Rk4 || opt.method == Method::Ros2) return;
 
   SUNContext c = nullptr;
   if (SUNContext_Create(nullptr, &c) != 0 || c == nullptr)
@@ -618,6 +623,10 @@ void Integrator::Impl::advance_to(double t_end) {
       case Method::Rk4:
         integrate_rk4(t, t_end, yw, opt.rk4_step);
         break;
+      case Method::Ros2:
+        throw std::logic_error(
+            "Integrator::advance_to: ros2 integrates a MechanicalSystem (hbm/sim/implicit.hpp), "
+            "not an OdeSystem");
     }
   }
   if (!yw.allFinite()) fail(t, t_end, t_end, "", "the integrated state is not finite");

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <limits>
@@ -163,9 +164,9 @@ Quat quat_of_rotation_vector(const Vec3& phi) {
 
 IntegratorOptions OccupantConfig::default_integrator() {
   IntegratorOptions o;
-  o.method = Method::ArkodeErk;
-  o.rtol = 1e-6;
-  o.atol = 1e-8;
+  o.method = Method::Ros2;
+  o.rtol = 1e-3;
+  o.atol = 1e-3;
   o.max_step = 1e-3;
   return o;
 }
@@ -281,13 +282,13 @@ std::string_view load_group_name(LoadGroup g) {
 
 SettleMethod parse_settle_method(std::string_view name) {
   if (name == "implicit") return SettleMethod::Implicit;
-  if (name == "explicit") return SettleMethod::Explicit;
+  if (name == "integrator") return SettleMethod::Integrator;
   throw std::invalid_argument("posture_maintenance.settle_method = '" + std::string(name) +
-                              "': must be 'implicit' or 'explicit'");
+                              "': must be 'implicit' or 'integrator'");
 }
 
 std::string_view settle_method_name(SettleMethod m) {
-  return m == SettleMethod::Implicit ? "implicit" : "explicit";
+  return m == SettleMethod::Implicit ? "implicit" : "integrator";
 }
 
 std::string_view port_name(int port) {
@@ -541,9 +542,9 @@ OccupantState OccupantModel::initial_state() const {
 namespace {
 
 constexpr char kMagic[8] = {'H', 'B', 'M', 'O', 'C', 'C', 'S', 'T'};
-constexpr std::uint32_t kVersion = 4;  // 2: the environment's histories; 3: ten force ports;
+constexpr std::uint32_t kVersion = 5;  // 2: the environment's histories; 3: ten force ports;
                                        // 4: the flexible thorax (Maxwell states, hysteresis) and
-                                       // posture maintenance
+                                       // posture maintenance; 5: the ros2 Jacobian's base state
 constexpr size_t kHeader = 8 + 4 + 8;  // magic, version, payload size
 
 struct Writer {
@@ -580,6 +581,10 @@ struct Reader {
     return v;
   }
   double f64() { return std::bit_cast<double>(u64()); }
+  std::uint8_t byte() {
+    if (left() < 1) fail("truncated at byte " + std::to_string(pos));
+    return b[pos++];
+  }
   // A count of items of at least `item_bytes` bytes each, checked against the bytes left.
   size_t count(size_t item_bytes, const char* what) {
     const std::uint64_t n = u64();
@@ -650,6 +655,8 @@ std::vector<std::uint8_t> OccupantState::serialize() const {
   for (const auto& l : posture.lock)
     for (int i = 0; i < 4; ++i) p.f64(l[i]);
   doubles(posture.stiffness);
+  p.u64(jacobian_base.size());
+  p.b.insert(p.b.end(), jacobian_base.begin(), jacobian_base.end());
 
   Writer out;
   out.b.insert(out.b.end(), kMagic, kMagic + 8);
@@ -729,6 +736,8 @@ OccupantState OccupantState::deserialize(std::span<const std::uint8_t> bytes) {
   for (auto& l : s.posture.lock)
     for (int i = 0; i < 4; ++i) l[i] = r.f64();
   doubles(s.posture.stiffness, "posture stiffness");
+  s.jacobian_base.resize(r.count(1, "jacobian base"));
+  for (auto& b : s.jacobian_base) b = r.byte();
   if (r.left() != 0) Reader::fail(std::to_string(r.left()) + " trailing bytes");
   return s;
 }
@@ -864,13 +873,36 @@ class OccupantMechanics : public MechanicalSystem {
   int nq() const override { return m_.model().nq; }
   int nv() const override { return m_.model().nv; }
   int na() const override { return m_.thorax().aux_size(); }
+  // A non-finite q or dq gives a non-finite out (rates() then refuses it), never a throw.
   void retract(const VectorXd& q, const VectorXd& dq, VectorXd& out) override {
+    if (!q.allFinite() || !dq.allFinite()) {
+      out.setConstant(m_.model().nq, std::numeric_limits<double>::quiet_NaN());
+      return;
+    }
     out = integrate_configuration(m_.model(), q, dq, 1.0);
-    normalize_configuration(m_.model(), out);
+    if (out.allFinite()) normalize_configuration(m_.model(), out);
   }
   bool rates(double t, const VectorXd& q, const VectorXd& v, const VectorXd& u, VectorXd& a,
              VectorXd& w) override {
+    if (!q.allFinite() || !v.allFinite() || !u.allFinite()) {
+      if (ode_.diagnosis.empty()) ode_.diagnosis = "state: a non-finite step (q, v or u)";
+      return false;
+    }
     return ode_.accelerations(t, q, v, u, a, w);
+  }
+  // Rotations are body-frame (q exp(dq), algorithms.cpp quat_integrate): d(dq)/dt = omega +
+  // dq x omega / 2 to first order, for the spherical joints and the free joints' rotations.
+  void tangent_rate(const VectorXd& dq, VectorXd& v) override {
+    const Model& m = m_.model();
+    for (int b = 0; b < m.nbodies; ++b) {
+      const auto k = static_cast<size_t>(b);
+      int iv = -1;
+      if (m.joint_type[k] == JointType::Spherical) iv = m.v_index[k];
+      if (m.joint_type[k] == JointType::Free) iv = m.v_index[k] + 3;
+      if (iv < 0) continue;
+      const Vec3 th = dq.segment<3>(iv), w = v.segment<3>(iv);
+      v.segment<3>(iv) = w + 0.5 * th.cross(w);
+    }
   }
 
  private:
@@ -890,7 +922,10 @@ struct OccupantSimulation::Impl {
   Integrator integ;
   Data data;  // for the outputs and the history updates
   OccupantMechanics mech;
-  ImplicitEuler euler;  // the seated start's relaxation
+  ImplicitEuler euler;                 // the seated start's relaxation
+  Ros2 ros{mech};                      // integrator.method ros2
+  std::vector<std::uint8_t> ros_base;  // the base state of ros's Jacobian (serialized)
+  Integrator::Stats ros_stats;         // ros2's work (steps, evaluations, rejected steps)
 
   // The state s moved to time t with y = [q; v; u] and the integrator's next step h_next, its
   // hysteresis histories updated at y (once per communication step, characteristic.hpp).
@@ -1109,8 +1144,8 @@ void OccupantSimulation::settle() {
   settle_.h_point_move = model_to_sled(pos(state_) - h0);
   settle_.final_speed = speed;
   const auto& es = impl_->euler.stats();
-  settle_.steps = implicit ? es.steps : impl_->integ.stats().steps;
-  settle_.evaluations = implicit ? es.evaluations : impl_->integ.stats().rhs_evals;
+  settle_.steps = implicit ? es.steps : stats().steps;
+  settle_.evaluations = implicit ? es.evaluations : stats().rhs_evals;
   settle_.jacobians = implicit ? es.jacobians : 0;
   om.posture().activate(m, q, om.config().gravity, state_.posture);
   for (int i = 0; i < m.nv; ++i) state_.y[static_cast<size_t>(m.nq + i)] = 0.0;
@@ -1242,6 +1277,10 @@ void OccupantSimulation::advance_to(double t_end) {
     throw std::invalid_argument("advance_to: t_end = " + str(t_end) +
                                 " must be finite and >= time() = " + str(state_.time));
   if (t_end == state_.time) return;
+  if (model_->config().integrator.method == Method::Ros2) {
+    advance_ros2(t_end);
+    return;
+  }
   const Model& m = model_->model();
   IntegratorState is;
   is.t = state_.time;
@@ -1266,8 +1305,25 @@ void OccupantSimulation::advance_to(double t_end) {
 }
 
 void OccupantSimulation::restore(const OccupantState& s) {
+  check_state(s, "OccupantSimulation::restore: ");
+  if (!s.jacobian_base.empty()) {
+    OccupantState base;
+    try {
+      base = OccupantState::deserialize(s.jacobian_base);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("OccupantSimulation::restore: jacobian base: ") +
+                                  e.what());
+    }
+    if (!base.jacobian_base.empty())
+      throw std::invalid_argument(
+          "OccupantSimulation::restore: jacobian base: a base state has no base of its own");
+    check_state(base, "OccupantSimulation::restore: jacobian base: ");
+  }
+  state_ = s;
+}
+
+void OccupantSimulation::check_state(const OccupantState& s, const std::string& pre) const {
   const Model& m = model_->model();
-  const std::string pre = "OccupantSimulation::restore: ";
   if (s.model_key != model_->key())
     throw std::invalid_argument(pre + "the state belongs to another model (key " +
                                 str(s.model_key) + ", this model " + str(model_->key()) + ")");
@@ -1327,11 +1383,155 @@ void OccupantSimulation::restore(const OccupantState& s) {
   if (!ok) throw std::invalid_argument(pre + "non-finite value (time, y, h_next or an input)");
   VectorXd q = Eigen::Map<const VectorXd>(s.y.data(), m.nq);
   check_configuration(m, q);
-  state_ = s;
 }
 
 Integrator::Stats OccupantSimulation::stats() const {
-  return impl_->integ.stats();
+  Integrator::Stats s = impl_->integ.stats();
+  s.steps += impl_->ros_stats.steps;
+  s.rhs_evals += impl_->ros_stats.rhs_evals + impl_->ros.evaluations();
+  s.failed_steps += impl_->ros_stats.failed_steps;
+  return s;
+}
+
+// ros2's Jacobian: rebuilt when it is older than this (s of simulated time) at a step's start,
+// and after a rejected step (a W-method is second order with any Jacobian, but its stability
+// needs one close to the system's).
+// ros2's Jacobian (the base state is saved with the state, so that a restore continues with the
+// same one): rebuilt after a rejected step when it is older than kRosRejectAge (s of simulated
+// time), and at a step's start when older than kRosJacobianAge. A W-method is second order with
+// any Jacobian, but its stability needs one close to the system's: the Hill curve's slope, the
+// friction and the contacts change within milliseconds of a crash. Measured on the NBDL case
+// (rtol = atol = 1e-3): rebuilding after every rejection took 87790 evaluations (5.3 s), after
+// rejections with a Jacobian older than 5 ms 27916 (1.9 s), older than 10 ms 22714 (1.7 s) with
+// 6779 steps instead of 5283; the age limit matters little beyond 0.03 s (rejections rebuild it
+// sooner).
+constexpr double kRosRejectAge = 0.005;
+constexpr double kRosJacobianAge = 0.1;
+
+void OccupantSimulation::advance_ros2(double t_end) {
+  const Model& m = model_->model();
+  const IntegratorOptions& opt = model_->config().integrator;
+  const int nv = m.nv, na = model_->thorax().aux_size();
+  Impl& p = *impl_;
+  const std::string at = "advance_to(" + str(t_end) + ") from t = " + str(state_.time) + ": ";
+  const auto unpack = [&](const OccupantState& s) {
+    MechanicalState x;
+    x.q = Eigen::Map<const VectorXd>(s.y.data(), m.nq);
+    normalize_configuration(m, x.q);
+    x.v = Eigen::Map<const VectorXd>(s.y.data() + m.nq, nv);
+    x.u = Eigen::Map<const VectorXd>(s.y.data() + m.nq + nv, na);
+    return x;
+  };
+  const auto pack = [&](const MechanicalState& x) {
+    VectorXd y(model_->state_size());
+    y << x.q, x.v, x.u;
+    return y;
+  };
+  // The Jacobian at a base state: the loads of that state (its histories and inputs).
+  const auto build = [&](const OccupantState& base) {
+    OccupantOde ode(*model_, base);
+    OccupantMechanics mech(*model_, ode);
+    Eigen::MatrixXd J;
+    if (!jacobian(mech, base.time, unpack(base), J))
+      throw OccupantError(at + "stage integrator: ros2 Jacobian at t = " + str(base.time) + ": " +
+                          ode.diagnosis + "; the state stays at t = " + str(state_.time));
+    p.ros.set_jacobian(J);
+    p.ros_base = base.serialize();
+    p.ros_stats.rhs_evals += 2 * nv + na + 1;
+  };
+  OccupantState work = state_;  // the histories and inputs of this advance_to
+  work.jacobian_base.clear();
+  MechanicalState x = unpack(state_);
+  double t = state_.time;
+  double base_time = t;
+  const auto rebuild_here = [&] {
+    work.time = t;
+    const VectorXd y = pack(x);
+    work.y.assign(y.data(), y.data() + y.size());
+    build(work);
+    base_time = t;
+  };
+  if (state_.jacobian_base.empty()) {
+    rebuild_here();
+  } else {
+    if (!p.ros.has_jacobian() || p.ros_base != state_.jacobian_base)
+      build(OccupantState::deserialize(state_.jacobian_base));
+    base_time = OccupantState::deserialize(state_.jacobian_base).time;
+  }
+  // Steps of span / 2^k (span = t_end - t at the start): the sizes repeat from one
+  // communication step to the next, and so do their factorisations (Ros2 keeps them per size).
+  // A rejected step halves (k + 1); a step that could be twice as large doubles it when the time
+  // reached is a multiple of the larger step (k - 1, at most once per step).
+  const double span = t_end - t;
+  const double t0 = t;
+  double h_want = state_.h_next > 0.0      ? state_.h_next
+                  : opt.initial_step > 0.0 ? opt.initial_step
+                                           : 1e-4;
+  if (opt.max_step > 0.0) h_want = std::min(h_want, opt.max_step);
+  int k = 0;
+  while (k < 60 && span / std::ldexp(1.0, k) > h_want * (1.0 + 1e-12)) ++k;
+  const int kmin = [&] {
+    int kk = 0;
+    while (opt.max_step > 0.0 && kk < 60 &&
+           span / std::ldexp(1.0, kk) > opt.max_step * (1.0 + 1e-12))
+      ++kk;
+    return kk;
+  }();
+  std::uint64_t done = 0;       // steps of size span / 2^k taken at level k since t0
+  bool fresh = base_time == t;  // the Jacobian was built at the current step's start
+  long steps = 0;
+  MechanicalState out;
+  p.ode.diagnosis.clear();
+  double hh = span;
+  while (t < t_end) {
+    if (++steps > opt.max_num_steps)
+      throw OccupantError(at + "stage integrator: ros2 took " + std::to_string(opt.max_num_steps) +
+                          " steps (integrator max_num_steps) and reached t = " + str(t) +
+                          " s; the state stays at t = " + str(state_.time));
+    if (!fresh && t - base_time > kRosJacobianAge) {
+      rebuild_here();
+      fresh = true;
+    }
+    hh = span / std::ldexp(1.0, k);
+    const std::uint64_t total = std::uint64_t{1} << k;  // steps of this size in span
+    double err = 0.0;
+    const bool ok = p.ros.step(t, hh, x, out, opt.rtol, opt.atol, err);
+    if (!ok || err > 1.0) {
+      ++p.ros_stats.failed_steps;
+      if (k >= 60 || hh < 1e-12)
+        throw OccupantError(
+            at + "stage integrator: ros2 step size " + str(hh) + " s at t = " + str(t) +
+            (p.ode.diagnosis.empty() ? std::string()
+                                     : "; first non-finite value: " + p.ode.diagnosis) +
+            "; the state stays at t = " + str(state_.time));
+      ++k;
+      done *= 2;
+      if (!fresh && t - base_time > kRosRejectAge) {
+        rebuild_here();
+        fresh = true;
+      }
+      continue;
+    }
+    ++done;
+    t = done == total ? t_end
+                      : t0 + span * (static_cast<double>(done) / static_cast<double>(total));
+    x = out;
+    fresh = false;
+    ++p.ros_stats.steps;
+    const double fac = 0.9 / std::sqrt(std::max(err, 1e-12));
+    if (fac >= 2.0 && k > kmin && done % 2 == 0) {
+      --k;
+      done /= 2;
+    }
+  }
+  const double h = span / std::ldexp(1.0, k);
+  const VectorXd y = pack(x);
+  for (Eigen::Index i = 0; i < y.size(); ++i)
+    if (!std::isfinite(y[i]))
+      throw OccupantError(at + "stage state check: " + state_label(m, i) +
+                          "; the state stays at t = " + str(state_.time));
+  p.commit(*model_, state_, t_end, y, h);
+  state_.jacobian_base = p.ros_base;
 }
 
 namespace {

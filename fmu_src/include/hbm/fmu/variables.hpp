@@ -50,7 +50,7 @@ struct Parameters {
   double torso_angle = 0.0;         // rad, the body pitched about the H-point, top rearward
   std::string posture_maintenance;  // "off", "spine_hips" (the paper's), "all"
   double posture_maintenance_settle = 0.0;        // s, the settling before t = 0
-  std::string posture_maintenance_settle_method;  // "implicit" (default), "explicit"
+  std::string posture_maintenance_settle_method;  // "implicit" (default), "integrator"
   // The environment (sim::EnvironmentConfig; lengths m, J211 sled frame; angles rad).
   std::string seat;                               // "none", "rigid" (cushion + back), "cushion"
   std::string seat_placement;                     // "fit", "given"

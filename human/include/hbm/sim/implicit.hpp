@@ -30,6 +30,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <utility>
+#include <vector>
 
 namespace hbm::sim {
 
@@ -46,6 +48,13 @@ class MechanicalSystem {
   /// a (nv) and w (na) at (t, q, v, u); false when a value is not finite.
   virtual bool rates(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                      const Eigen::VectorXd& u, Eigen::VectorXd& a, Eigen::VectorXd& w) = 0;
+  /// The rate of dq, for q(t) = q0 (+) dq(t), from the velocity v at q0 (+) dq, in place: the
+  /// inverse of the retraction's differential (for a rotation in body coordinates, q0 exp(dq),
+  /// d(dq)/dt = omega + dq x omega / 2 + O(|dq|^2)). Default: flat, v unchanged.
+  virtual void tangent_rate(const Eigen::VectorXd& dq, Eigen::VectorXd& v) {
+    (void)dq;
+    (void)v;
+  }
 };
 
 /// The state of a MechanicalSystem.
@@ -98,6 +107,45 @@ class ImplicitEuler {
   bool have_jacobian_ = false;
   double h_factored_ = 0.0;
   Eigen::VectorXd q1_, v1_, u1_, a_, w_, r_, dx_, hv_;
+};
+
+/// The linearly implicit Rosenbrock method ROS2 (Verwer, Spee, Blom & Hundsdorfer 1999, SIAM J.
+/// Sci. Comput. 20:1456), gamma = 1 + 1/sqrt(2), on a MechanicalSystem, z = (dq, v, u):
+///   W k1 = F(z_n),   W k2 = F(z_n + h k1) - 2 k1,   W = I - gamma h A,
+///   z_n+1 = z_n + h (3/2 k1 + 1/2 k2),   error estimate e = h (k1 + k2) / 2
+/// (z_n+1 against the first-order z_n + h k1). F = (dq/dt, a, w), dq/dt at the stage point by
+/// MechanicalSystem::tangent_rate. A W-method: second order for ANY A (here a Jacobian of
+/// jacobian(), kept over many steps), L-stable when A is the exact Jacobian. With
+/// A = [0 I 0; J], W reduces to the (nv + na) Newton matrix of ImplicitEuler at gamma h:
+///   N k_vu = F_vu + gamma h J_q F_q,   k_q = F_q + gamma h k_v.
+/// The factorisations of N are kept per step size (at most kFactorizations) until the Jacobian
+/// changes.
+class Ros2 {
+ public:
+  static constexpr double kGamma = 1.7071067811865475;  // 1 + 1/sqrt(2)
+  static constexpr int kFactorizations = 8;
+  explicit Ros2(MechanicalSystem& sys) : sys_(sys) {}
+  /// The Jacobian (jacobian()'s layout) the W matrices are built from; drops the factorisations.
+  void set_jacobian(const Eigen::MatrixXd& J);
+  bool has_jacobian() const { return J_.size() > 0; }
+  /// One step of h (s) from (t, x) into `out`; `err` the WRMS norm of the error estimate with
+  /// weights 1 / (atol + rtol s_i), s_i = 1 for dq, |v_i| or |u_i| (larger of start and end)
+  /// otherwise. False (out unspecified) when an evaluation is not finite.
+  bool step(double t, double h, const MechanicalState& x, MechanicalState& out, double rtol,
+            double atol, double& err);
+  long evaluations() const { return evaluations_; }
+  long factorizations() const { return factorizations_; }
+
+ private:
+  const Eigen::PartialPivLU<Eigen::MatrixXd>& factor(double h);
+  void solve(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, double gh, const Eigen::VectorXd& F,
+             Eigen::VectorXd& k);
+  MechanicalSystem& sys_;
+  Eigen::MatrixXd J_;
+  std::vector<std::pair<double, Eigen::PartialPivLU<Eigen::MatrixXd>>> lus_;
+  long evaluations_ = 0, factorizations_ = 0;
+  Eigen::VectorXd F_, k1_, k2_, a_, w_, rhs_, dq_, v_;
+  MechanicalState x2_;
 };
 
 }  // namespace hbm::sim

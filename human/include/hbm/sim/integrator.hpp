@@ -101,9 +101,12 @@ enum class Method {
   CvodeAdams,  // "cvode_adams": CVODE Adams-Moulton, fixed-point iteration (non-stiff)
   ArkodeErk,   // "arkode_erk": ARKODE ERKStep, adaptive Dormand-Prince 5(4)
   Rk4,         // "rk4": classical fixed-step RK4
+  Ros2,        // "ros2": linearly implicit Rosenbrock (W-) method of order 2 on a
+               // MechanicalSystem (hbm/sim/implicit.hpp, Ros2); not an OdeSystem method: the
+               // occupant simulation drives it, Integrator::advance_to refuses it
 };
 
-// Parse "cvode_bdf", "cvode_adams", "arkode_erk" or "rk4" (exact, lower case). Throws
+// Parse "cvode_bdf", "cvode_adams", "arkode_erk", "rk4" or "ros2" (exact, lower case). Throws
 // std::invalid_argument naming the bad value and listing the valid ones.
 Method parse_method(std::string_view name);
 // The name parse_method accepts for m, e.g. "cvode_bdf".

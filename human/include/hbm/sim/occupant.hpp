@@ -130,10 +130,11 @@ std::string posture_text(const std::vector<JointAngle>& posture);
 
 /// How the seated start is computed (OccupantSimulation, "THE SEATED START").
 enum class SettleMethod : std::uint8_t {
-  Implicit,  // "implicit": dynamic relaxation by backward Euler, steps <= 1 ms (the default)
-  Explicit,  // "explicit": the time integrator of `integrator` (the method before issue 23)
+  Implicit,    // "implicit": dynamic relaxation by backward Euler, steps <= 1 ms (the default)
+  Integrator,  // "integrator": the time integrator of `integrator` (the method before issue 23,
+               // when that was the explicit ARKODE ERK)
 };
-/// "implicit" or "explicit" (exact); throws std::invalid_argument naming the value otherwise.
+/// "implicit" or "integrator" (exact); throws std::invalid_argument naming the value otherwise.
 SettleMethod parse_settle_method(std::string_view name);
 std::string_view settle_method_name(SettleMethod m);
 
@@ -166,12 +167,20 @@ struct OccupantConfig {
   PostureMaintenanceConfig posture_maintenance;
   EnvironmentConfig environment;  // seat, belts, impactor, body-part contact (environment.hpp)
 
-  /// The default integrator: ARKODE ERK (Dormand-Prince 5(4)), rtol 1e-6, atol 1e-8, max_step
-  /// 1 ms. Why not CVODE BDF: the body is not stiff at these tolerances (ERK takes about 40 steps
-  /// per ms, step size set by accuracy), and BDF's difference-quotient Jacobian costs n = nq + nv
-  /// (about 440) right-hand sides and is rebuilt after every restart, i.e. every communication
-  /// point: measured on 20 ms of a 10 g pulse, BDF 5.1 s wall, Adams 0.33 s, ERK 0.26 s, with
-  /// results within 6e-7 m of each other.
+  /// The default integrator (issue 23): ros2, the linearly implicit Rosenbrock W-method of order
+  /// 2 (hbm/sim/implicit.hpp, Ros2) with a forward-difference Jacobian kept over many steps,
+  /// rtol 1e-3, atol 1e-3 (its error weights: atol + rtol s, s = 1 m or rad for the
+  /// configuration, |v| for the velocities), max_step 1 ms, steps of the communication step over
+  /// powers of two. Why: the body's fastest modes are overdamped (dampers and the posture
+  /// actuators' Hill slope on the light cervical vertebrae, the cushion's friction on the pelvis:
+  /// |lambda| up to 2.7e5 1/s, `hbm model --modes`), which hold an explicit method at steps of
+  /// about 1e-5 s whatever the tolerance; ros2 is stable across them. NBDL case, 0.3 s: ros2
+  /// 1.9 s of wall time, the former default (ARKODE ERK, Dormand-Prince 5(4), rtol 1e-6, atol
+  /// 1e-8) 8.7 s; against that ERK run every one of the 11 rated channels scores ISO/TS 18571
+  /// R >= 0.975 and HIC15, Nij and the chest deflection agree within 0.6 %
+  /// (validation/tools/compare_runs.py). CVODE BDF (rtol 1e-8 the reference) rebuilds its
+  /// difference-quotient Jacobian (about 440 right-hand sides) after every restart, i.e. every
+  /// communication point.
   static IntegratorOptions default_integrator();
 };
 
@@ -380,6 +389,10 @@ struct OccupantState {
   forces::PostureState posture;        // posture maintenance: phase, held torques, locks
   InputChannel sled_acc;               // m/s^2, J211 sled frame
   std::array<InputChannel, kPortCount> port_force;  // N, J211 sled frame, Port order
+  // integrator.method ros2: the state (serialize(), with no base of its own) at which the
+  // Jacobian in use was built, so that a restored state continues with the same Jacobian, bit
+  // for bit; empty for the other methods and before the first ros2 step.
+  std::vector<std::uint8_t> jacobian_base;
   bool operator==(const OccupantState&) const = default;
 
   /// Bytes: magic "HBMOCCST", format version (u32), payload size (u64), payload (little-endian),
@@ -474,12 +487,12 @@ class OccupantSimulation {
   /// over settle_time with the histories updated every 5 ms and kinetic damping (every velocity
   /// zeroed when the kinetic energy has passed a peak, checked every 5 ms). SettleMethod::Implicit
   /// (the default) integrates them by backward Euler (hbm/sim/implicit.hpp) in steps of at most
-  /// 1 ms, halved where Newton fails; SettleMethod::Explicit by config().integrator (before
-  /// issue 23; the light cervical vertebrae and the joints' damping then hold the explicit
-  /// integrator at steps of about 1e-5 s, a minute of wall time). Both end in the same settled
-  /// state to within the path's own spread: a seated body on friction has no unique
+  /// 1 ms, halved where Newton fails; SettleMethod::Integrator by config().integrator (before
+  /// issue 23, with the explicit ARKODE ERK: the light cervical vertebrae and the joints'
+  /// damping then held it at steps of about 1e-5 s, a minute of wall time). Both end in the same
+  /// settled state to within the path's own spread: a seated body on friction has no unique
   /// equilibrium, and the relaxation's path decides which one it reaches (50M, NBDL set-up:
-  /// H-point within 0.05 mm, head CG within 0.25 mm, T1 within 0.2 mm of the explicit one).
+  /// H-point within 0.05 mm, head CG within 0.25 mm, T1 within 0.2 mm of the explicit ERK's).
   /// The result is deterministic; a process-wide cache of seated starts (32 entries) keyed by the
   /// config (without the integrator's options for the implicit method) and the model data's
   /// content (body::ModelData::fingerprint) hands the same state again to every later
@@ -549,7 +562,10 @@ class OccupantSimulation {
  private:
   struct Impl;
   void settle();
-  void relax_to(double t_end);  // backward Euler to t_end, then the histories (settling)
+  void relax_to(double t_end);      // backward Euler to t_end, then the histories (settling)
+  void advance_ros2(double t_end);  // integrator.method ros2 (advance_to's integration)
+  // Throws std::invalid_argument (message prefixed by pre) if s does not fit this model.
+  void check_state(const OccupantState& s, const std::string& pre) const;
   std::shared_ptr<const OccupantModel> model_;
   OccupantState state_;
   std::unique_ptr<Impl> impl_;
