@@ -105,6 +105,28 @@ add_test(NAME hbm_run_nbdl_15g_frontal
 set_tests_properties(hbm_run_nbdl_15g_frontal PROPERTIES LABELS "cli;loadcase"
   PASS_REGULAR_EXPRESSION "301 communication points.*head.cg.pos.x.*real-time factor"
   FAIL_REGULAR_EXPRESSION "nan|inf")
+# The default integrator's accuracy (issue 23): the NBDL case with the former default ARKODE ERK
+# (rtol 1e-6, atol 1e-8; ISO/TS 18571 R = 1.000 on every channel against the reference, CVODE BDF
+# at rtol 1e-8: validation/cases/nbdl_15g_frontal_reference.json, about 5 min), then the default
+# run above rated against it: every one of the 11 NBDL channels R >= 0.95, HIC15, Nij and the
+# chest deflection within 3 % (validation/tools/compare_runs.py --check).
+add_test(NAME hbm_run_nbdl_15g_frontal_erk
+  COMMAND hbm run ${PROJECT_SOURCE_DIR}/validation/cases/nbdl_15g_frontal_erk.json
+          --out ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl_erk --fmu ${PROJECT_BINARY_DIR}/HumanBody.fmu)
+set_tests_properties(hbm_run_nbdl_15g_frontal_erk PROPERTIES LABELS "cli;loadcase"
+  FIXTURES_SETUP nbdl_erk_out
+  PASS_REGULAR_EXPRESSION "301 communication points.*head.cg.pos.x.*real-time factor"
+  FAIL_REGULAR_EXPRESSION "nan|inf")
+set_tests_properties(hbm_run_nbdl_15g_frontal PROPERTIES FIXTURES_SETUP nbdl_default_out)
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME nbdl_default_integrator_accuracy
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/compare_runs.py
+            ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl/channels.csv
+            ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl_erk/channels.csv --hbm $<TARGET_FILE:hbm> --check)
+  set_tests_properties(nbdl_default_integrator_accuracy PROPERTIES LABELS "cli;loadcase"
+    FIXTURES_REQUIRED "nbdl_erk_out;nbdl_default_out")
+endif()
 # The NBDL harness computed by the master on the force ports ("belts": "none" and a belts
 # coupling, 0.1 ms communication step): runs to the end with every output finite
 # (tests/unit/test_fmu_coupled_harness.cpp compares it with the internal harness).

@@ -264,7 +264,7 @@ Table build_table() {
                    "Magnitude of gravity, along the sled's down axis (+z J211); 0 to 100");
   b.real_parameter("integrator.rtol", &Parameters::integrator_rtol, "",
                    "OccupantConfig.integrator.rtol",
-                   "Relative tolerance of the integrator, > 0 (1e-3 for the default ros2; the "
+                   "Relative tolerance of the integrator, > 0 (3e-4 for the default ros2; the "
                    "reference solution is cvode_bdf at 1e-8); replaced by the tolerance of "
                    "fmi2SetupExperiment when that is defined");
   b.real_parameter("integrator.atol", &Parameters::integrator_atol, "",

@@ -165,8 +165,8 @@ Quat quat_of_rotation_vector(const Vec3& phi) {
 IntegratorOptions OccupantConfig::default_integrator() {
   IntegratorOptions o;
   o.method = Method::Ros2;
-  o.rtol = 1e-3;
-  o.atol = 1e-3;
+  o.rtol = 3e-4;
+  o.atol = 3e-4;
   o.max_step = 1e-3;
   return o;
 }
@@ -1401,7 +1401,7 @@ Integrator::Stats OccupantSimulation::stats() const {
 // time), and at a step's start when older than kRosJacobianAge. A W-method is second order with
 // any Jacobian, but its stability needs one close to the system's: the Hill curve's slope, the
 // friction and the contacts change within milliseconds of a crash. Measured on the NBDL case
-// (rtol = atol = 1e-3): rebuilding after every rejection took 87790 evaluations (5.3 s), after
+// (rtol = atol = 1e-3, before the default became 3e-4): rebuilding after every rejection took 87790 evaluations (5.3 s), after
 // rejections with a Jacobian older than 5 ms 27916 (1.9 s), older than 10 ms 22714 (1.7 s) with
 // 6779 steps instead of 5283; the age limit matters little beyond 0.03 s (rejections rebuild it
 // sooner).

@@ -169,18 +169,19 @@ struct OccupantConfig {
 
   /// The default integrator (issue 23): ros2, the linearly implicit Rosenbrock W-method of order
   /// 2 (hbm/sim/implicit.hpp, Ros2) with a forward-difference Jacobian kept over many steps,
-  /// rtol 1e-3, atol 1e-3 (its error weights: atol + rtol s, s = 1 m or rad for the
+  /// rtol 3e-4, atol 3e-4 (its error weights: atol + rtol s, s = 1 m or rad for the
   /// configuration, |v| for the velocities), max_step 1 ms, steps of the communication step over
   /// powers of two. Why: the body's fastest modes are overdamped (dampers and the posture
   /// actuators' Hill slope on the light cervical vertebrae, the cushion's friction on the pelvis:
   /// |lambda| up to 2.7e5 1/s, `hbm model --modes`), which hold an explicit method at steps of
   /// about 1e-5 s whatever the tolerance; ros2 is stable across them. NBDL case, 0.3 s: ros2
-  /// 1.9 s of wall time, the former default (ARKODE ERK, Dormand-Prince 5(4), rtol 1e-6, atol
-  /// 1e-8) 8.7 s; against that ERK run every one of the 11 rated channels scores ISO/TS 18571
-  /// R >= 0.975 and HIC15, Nij and the chest deflection agree within 0.6 %
-  /// (validation/tools/compare_runs.py). CVODE BDF (rtol 1e-8 the reference) rebuilds its
-  /// difference-quotient Jacobian (about 440 right-hand sides) after every restart, i.e. every
-  /// communication point.
+  /// 2.6 s of wall time, the former default (ARKODE ERK, Dormand-Prince 5(4), rtol 1e-6, atol
+  /// 1e-8) 8.7 s; against the reference (CVODE BDF, rtol 1e-8) every one of the 11 rated
+  /// channels scores ISO/TS 18571 R >= 0.994 and HIC15, Nij and the chest deflection agree
+  /// within 0.5 % (validation/tools/compare_runs.py); the 4.3 m/s hub's peak force is ERK's
+  /// within 0.02 %. At rtol = atol = 1e-3: 1.7 s, R >= 0.976, but the hub's peak force 2.1 %
+  /// low. CVODE BDF rebuilds its difference-quotient Jacobian (about 440 right-hand sides) after
+  /// every restart, i.e. every communication point.
   static IntegratorOptions default_integrator();
 };
 
