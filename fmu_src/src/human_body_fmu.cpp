@@ -409,13 +409,13 @@ bool ensure_simulation(Instance& c, const char* fn) {
       e.internal_contact = internal == 1;
     }
     try {
-      if (!c.data) c.data = hbm::body::load_model_data(c.resources);
+      if (!c.data) c.data = hbm::body::shared_model_data(c.resources);
     } catch (const std::exception& e) {
       fail(c, fn, std::string("model data in the resources: ") + e.what());
       return false;
     }
     try {
-      c.model = std::make_shared<const hbm::sim::OccupantModel>(cfg, c.data);
+      c.model = hbm::sim::shared_occupant_model(cfg, c.data);
     } catch (const std::invalid_argument& e) {
       const std::string named = parameters_named_in(c, e.what());
       fail(c, fn,

@@ -11,7 +11,8 @@ endif()
 add_executable(hbm_bench_fmu bench_fmu.cpp)
 target_link_libraries(hbm_bench_fmu PRIVATE hbm_human hbm_master hbm_warnings benchmark::benchmark)
 add_dependencies(hbm_bench_fmu HumanBody_fmu)
-target_compile_definitions(hbm_bench_fmu PRIVATE HBM_FMU_FILE="${HBM_FMU_FILE}")
+target_compile_definitions(hbm_bench_fmu PRIVATE HBM_FMU_FILE="${HBM_FMU_FILE}"
+  HBM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The forward-dynamics stages of the seated occupant (contact, belts, joint resistance, aba).
 add_executable(hbm_bench_contact bench_contact.cpp)

@@ -11,6 +11,17 @@
 //                            resources and builds the 50M model).
 //   BM_FmuDoStep1ms          one 1 ms fmi2DoStep of the 50M model under a 10 g frontal sled
 //                            acceleration (the wall time per simulated ms: real time is 1 ms).
+//   BM_Initialize_50M_Posture/cold  fmi2Instantiate to fmi2ExitInitializationMode of the 50M in
+//                            the NBDL set-up (rigid seat, harness, body-part contact, posture
+//                            maintenance spine_hips): the model built and the seated start found.
+//                            One iteration, the first of the process with these parameters
+//                            (run it alone or first: --benchmark_filter=Initialize).
+//   BM_Initialize_50M_Posture/cached  the same again: the process's caches of model data, models
+//                            and seated starts (hbm/sim/occupant.hpp) serve it.
+//   BM_NBDL_0p3s             validation/cases/nbdl_15g_frontal.json through the master as
+//                            `hbm run` runs it (0.3 s, 1 ms steps, every output recorded), the
+//                            instance's start from the caches; counters: initialize_s and
+//                            simulate_s of the last iteration.
 // Run: build/bin/hbm_bench_fmu (HBM_FMU_FILE compiled in; --benchmark_filter=... as usual).
 #include <benchmark/benchmark.h>
 
@@ -21,6 +32,8 @@
 #include "hbm/body/model_data.hpp"
 #include "hbm/data_dir.hpp"
 #include "hbm/master/fmu.hpp"
+#include "hbm/master/load_case.hpp"
+#include "hbm/master/simulation.hpp"
 
 namespace {
 
@@ -68,6 +81,44 @@ void BM_FmuDoStep1ms(benchmark::State& st) {
       benchmark::Counter(1e-3 * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FmuDoStep1ms)->Unit(benchmark::kMillisecond)->Iterations(50)->UseRealTime();
+
+// The NBDL set-up's parameters (validation/cases/nbdl_15g_frontal.json without the pulse).
+void initialize_nbdl_setup() {
+  hbm::master::Instance in(fmu(), "bench");
+  in.setup_experiment(0.0);
+  in.set("seat", std::string("rigid"));
+  in.set("belts", std::string("nbdl_harness"));
+  in.set("contact.internal", std::string("on"));
+  in.set("posture_maintenance", std::string("spine_hips"));
+  in.enter_initialization_mode();
+  in.exit_initialization_mode();
+}
+
+void BM_Initialize_50M_Posture(benchmark::State& st) {
+  for (auto _ : st) initialize_nbdl_setup();
+}
+BENCHMARK(BM_Initialize_50M_Posture)
+    ->Name("BM_Initialize_50M_Posture/cold")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_Initialize_50M_Posture)
+    ->Name("BM_Initialize_50M_Posture/cached")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5)
+    ->UseRealTime();
+
+void BM_NBDL_0p3s(benchmark::State& st) {
+  const hbm::master::LoadCase lc = hbm::master::read_load_case(
+      std::string(HBM_SOURCE_DIR) + "/validation/cases/nbdl_15g_frontal.json", HBM_FMU_FILE);
+  const hbm::master::RunOptions opt = hbm::master::prepare_run(lc, fmu().description());
+  hbm::master::Recording rec;
+  for (auto _ : st) rec = hbm::master::simulate(fmu(), opt);
+  st.counters["initialize_s"] = rec.wall_time_initialize;
+  st.counters["simulate_s"] = rec.wall_time_simulate;
+  st.counters["real_time_factor"] = 0.3 / rec.wall_time_simulate;
+}
+BENCHMARK(BM_NBDL_0p3s)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 

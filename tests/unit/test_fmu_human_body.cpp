@@ -7,6 +7,7 @@
 
 #include <algorithm>
 
+#include <chrono>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -592,6 +593,48 @@ TEST(FmuHumanBody, ResetAndRerunIdentical) {
   drive(r);
   const auto second = steps(r, 0.0, 1e-3, 5);
   EXPECT_TRUE(bit_identical(first, second));
+}
+
+// The seated start is found once per process and set-up (issue 23): after fmi2Reset and in
+// another instance with the same parameters it comes from the cache of seated starts, the same
+// to the bit, and the instance is up within a fraction of the first one's time.
+TEST(FmuHumanBody, SeatedStartReusedAfterResetAndByAnotherInstance) {
+  auto setup = [](Raw& r) {
+    for (const auto& [name, value] : {std::pair<const char*, const char*>{"seat", "rigid"},
+                                      {"belts", "nbdl_harness"},
+                                      {"posture_maintenance", "spine_hips"}}) {
+      const fmi2ValueReference ref = vr(name);
+      const fmi2String v = value;
+      ASSERT_EQ(r.f.SetString(r.c, &ref, 1, &v), fmi2OK);
+    }
+    // A settling time no other test of this process uses: the first start is computed here.
+    ASSERT_EQ(r.set("posture_maintenance.settle_time", 0.35), fmi2OK);
+  };
+  using Clock = std::chrono::steady_clock;
+  Raw a;
+  setup(a);
+  const auto t0 = Clock::now();
+  ASSERT_EQ(a.init(), fmi2OK) << a.log.all();
+  const double first = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_TRUE(a.log.contains(fmi2OK, "initial state: settled 0.35 s")) << a.log.all();
+  EXPECT_FALSE(a.log.contains(fmi2OK, "from the cache of seated starts")) << a.log.all();
+  const std::vector<double> start = a.outputs();
+  ASSERT_EQ(a.f.Reset(a.c), fmi2OK);
+  setup(a);
+  ASSERT_EQ(a.init(), fmi2OK) << a.log.all();
+  EXPECT_TRUE(a.log.contains(fmi2OK, "from the cache of seated starts")) << a.log.all();
+  EXPECT_TRUE(a.outputs() == start);
+  Raw b;
+  setup(b);
+  const auto t1 = Clock::now();
+  ASSERT_EQ(b.init(), fmi2OK) << b.log.all();
+  const double again = std::chrono::duration<double>(Clock::now() - t1).count();
+  EXPECT_TRUE(b.log.contains(fmi2OK, "from the cache of seated starts")) << b.log.all();
+  EXPECT_TRUE(b.outputs() == start);
+  // Not a timing test (that is BM_Initialize_50M_Posture): the cached start does no settling
+  // and builds no model, so it is far cheaper whatever the machine's load.
+  std::printf("initialization %.3f s, again from the caches %.3f s\n", first, again);
+  EXPECT_LT(again, first);
 }
 
 }  // namespace

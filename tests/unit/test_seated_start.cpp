@@ -128,3 +128,23 @@ TEST(SeatedStart, StiffnessAuditNamesTheStiffestModes) {
   for (const auto& m : springs) EXPECT_LT(std::abs(m.re), 1e-3 * m.magnitude) << m.coordinate;
   EXPECT_LT(springs.front().magnitude, full.front().magnitude);
 }
+
+TEST(SeatedStart, OneModelPerConfigAndData) {
+  sim::OccupantConfig c;
+  c.gravity = 9.80665;  // a key no other test of this process uses
+  sim::clear_model_cache();
+  const auto a = sim::shared_occupant_model(c, nullptr);
+  const auto b = sim::shared_occupant_model(c, nullptr);
+  EXPECT_EQ(a.get(), b.get());  // the same constant model, shared
+  sim::OccupantConfig d = c;
+  d.environment.seat.enabled = true;
+  const auto e = sim::shared_occupant_model(d, nullptr);
+  EXPECT_NE(e.get(), a.get());
+  EXPECT_NE(e->key(), a->key());
+  // A refused config throws as the constructor does, and caches nothing.
+  sim::OccupantConfig bad = c;
+  bad.gravity = -1.0;
+  EXPECT_THROW(sim::shared_occupant_model(bad, nullptr), std::invalid_argument);
+  sim::clear_model_cache();
+  EXPECT_NE(sim::shared_occupant_model(c, nullptr).get(), a.get());  // built afresh
+}

@@ -1,8 +1,10 @@
 #include "hbm/body/model_data.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <fstream>
 #include <iterator>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -91,6 +93,24 @@ std::shared_ptr<const ModelData> load_model_data(const std::filesystem::path& ro
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
+  return d;
+}
+
+std::shared_ptr<const ModelData> shared_model_data(const std::filesystem::path& root) {
+  if (!std::filesystem::is_directory(root))
+    throw std::runtime_error("model data directory not found: " + root.string());
+  static std::mutex mutex;
+  static std::deque<std::shared_ptr<const ModelData>> entries;
+  const std::uint64_t key = directory_fingerprint(root);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& e : entries)
+      if (e->fingerprint == key) return e;
+  }
+  auto d = load_model_data(root);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (entries.size() >= 4) entries.pop_front();
+  entries.push_back(d);
   return d;
 }
 

@@ -1025,6 +1025,44 @@ void clear_seated_start_cache() {
   seated_start_cache().clear();
 }
 
+namespace {
+struct ModelCache {
+  std::mutex mutex;
+  std::deque<std::pair<std::uint64_t, std::shared_ptr<const OccupantModel>>> entries;
+};
+ModelCache& model_cache() {
+  static ModelCache cache;
+  return cache;
+}
+}  // namespace
+
+std::shared_ptr<const OccupantModel> shared_occupant_model(
+    const OccupantConfig& config, std::shared_ptr<const body::ModelData> data) {
+  if (!data) data = body::default_model_data();
+  Fnv1a f;
+  f.u64(config_key(config));
+  f.u64(data->fingerprint);
+  ModelCache& c = model_cache();
+  {
+    std::lock_guard<std::mutex> lock(c.mutex);
+    for (const auto& e : c.entries)
+      if (e.first == f.h) return e.second;
+  }
+  auto model = std::make_shared<const OccupantModel>(config, std::move(data));  // may throw
+  std::lock_guard<std::mutex> lock(c.mutex);
+  for (const auto& e : c.entries)
+    if (e.first == f.h) return e.second;
+  if (c.entries.size() >= kModelCacheEntries) c.entries.pop_front();
+  c.entries.emplace_back(f.h, model);
+  return model;
+}
+
+void clear_model_cache() {
+  ModelCache& c = model_cache();
+  std::lock_guard<std::mutex> lock(c.mutex);
+  c.entries.clear();
+}
+
 OccupantSimulation::OccupantSimulation(std::shared_ptr<const OccupantModel> model)
     : model_(std::move(model)) {
   if (!model_) throw std::invalid_argument("OccupantSimulation: null model");
@@ -1401,10 +1439,10 @@ Integrator::Stats OccupantSimulation::stats() const {
 // time), and at a step's start when older than kRosJacobianAge. A W-method is second order with
 // any Jacobian, but its stability needs one close to the system's: the Hill curve's slope, the
 // friction and the contacts change within milliseconds of a crash. Measured on the NBDL case
-// (rtol = atol = 1e-3, before the default became 3e-4): rebuilding after every rejection took 87790 evaluations (5.3 s), after
-// rejections with a Jacobian older than 5 ms 27916 (1.9 s), older than 10 ms 22714 (1.7 s) with
-// 6779 steps instead of 5283; the age limit matters little beyond 0.03 s (rejections rebuild it
-// sooner).
+// (rtol = atol = 1e-3, before the default became 3e-4): rebuilding after every rejection took 87790
+// evaluations (5.3 s), after rejections with a Jacobian older than 5 ms 27916 (1.9 s), older than
+// 10 ms 22714 (1.7 s) with 6779 steps instead of 5283; the age limit matters little beyond 0.03 s
+// (rejections rebuild it sooner).
 constexpr double kRosRejectAge = 0.005;
 constexpr double kRosJacobianAge = 0.1;
 

@@ -37,6 +37,10 @@ struct ModelData {
 /// or malformed file (the full path).
 std::shared_ptr<const ModelData> load_model_data(const std::filesystem::path& root);
 
+/// load_model_data through a process-wide cache keyed by the directory's fingerprint (every
+/// file's path and bytes: a changed file is read afresh), at most 4 entries. Thread-safe.
+std::shared_ptr<const ModelData> shared_model_data(const std::filesystem::path& root);
+
 /// The data of hbm::data_dir() (the environment variable HBM_DATA_DIR, else the directory
 /// compiled in), read once per process on first use (thread-safe); for the command line and
 /// the tests. The FMU never uses it: it reads its own resources/ through load_model_data.

@@ -405,6 +405,17 @@ struct OccupantState {
   static OccupantState deserialize(std::span<const std::uint8_t> bytes);
 };
 
+/// The occupant model of a config and model data from a process-wide cache of models (at most
+/// kModelCacheEntries, the oldest dropped first), built on a miss: a model is constant once
+/// built, so every simulation (every FMU instance of a process) with the same config and data
+/// shares one. Keyed by the config (OccupantModel::key()) and the data's content
+/// (body::ModelData::fingerprint). Throws as the OccupantModel constructor. Thread-safe.
+inline constexpr size_t kModelCacheEntries = 4;
+std::shared_ptr<const OccupantModel> shared_occupant_model(
+    const OccupantConfig& config, std::shared_ptr<const body::ModelData> data);
+/// Empties that cache (the models stay alive while simulations hold them).
+void clear_model_cache();
+
 /// Empties the process-wide cache of seated starts (OccupantSimulation, "THE SEATED START"): the
 /// next simulation of every key settles afresh. For tests and benchmarks of the settling.
 void clear_seated_start_cache();
