@@ -915,9 +915,25 @@ class OccupantMechanics : public MechanicalSystem {
 // ---------------------------------------------------------------------------------------------
 // Simulation
 
+namespace {
+// The relaxation's Newton tolerances: rtol 3e-4, atol 3e-4 m/s (rad/s). The settled state moves
+// by 0.03 mm at most from the one at 1e-5 (50M, NBDL set-up: head CG 0.06207 against
+// 0.06209 m), in 8383 evaluations instead of 18290 (6 Jacobians instead of 21).
+ImplicitEuler::Options relaxation_options() {
+  ImplicitEuler::Options o;
+  o.rtol = 3e-4;
+  o.atol = 3e-4;
+  return o;
+}
+}  // namespace
+
 struct OccupantSimulation::Impl {
   Impl(const OccupantModel& m, const OccupantState& s)
-      : ode(m, s), integ(ode, m.config().integrator), data(m.model()), mech(m, ode), euler(mech) {}
+      : ode(m, s),
+        integ(ode, m.config().integrator),
+        data(m.model()),
+        mech(m, ode),
+        euler(mech, relaxation_options()) {}
   OccupantOde ode;
   Integrator integ;
   Data data;  // for the outputs and the history updates
@@ -1084,9 +1100,9 @@ OccupantSimulation::OccupantSimulation(std::shared_ptr<const OccupantModel> mode
 
 // The relaxation's largest backward Euler step (s). The settled state converges to the explicit
 // integration's as the step shrinks (50M, NBDL set-up, head CG: 1.0 mm off at 5 ms, 0.6 mm at
-// 2.5 ms, 0.25 mm at 1.25 ms, 0.22 mm at 1 ms, 0.17 mm at 0.625 ms), and 1 ms took the fewest
-// evaluations (18290: Newton converges in fewer iterations and keeps its Jacobian longer than
-// with larger steps).
+// 2.5 ms, 0.25 mm at 1.25 ms, 0.22 mm at 1 ms, 0.17 mm at 0.625 ms; Newton tolerances 1e-5),
+// and 1 ms took the fewest evaluations (18290 at those tolerances: Newton converges in fewer
+// iterations and keeps its Jacobian longer than with larger steps).
 constexpr double kRelaxationStep = 1e-3;
 
 void OccupantSimulation::relax_to(double t_end) {
