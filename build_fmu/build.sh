@@ -199,6 +199,12 @@ configure() {
   else
     args+=(-DHBM_SANITIZE=OFF -DHBM_BUILD_BENCHMARKS=ON)
   fi
+  # The compiler cache when installed (its cache outside the clone, ccache's own default).
+  if command -v ccache >/dev/null 2>&1; then
+    args+=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  else
+    args+=(-DCMAKE_C_COMPILER_LAUNCHER= -DCMAKE_CXX_COMPILER_LAUNCHER=)
+  fi
   args+=(-DHBM_WITH_MUJOCO=ON "${EXTRA_CMAKE_ARGS[@]}")
 
   log "Configuring ${BUILD_TYPE} build in ${BUILD_DIR}$([[ ${SANITIZE} -eq 1 ]] && echo ' (ASan+UBSan)')"
@@ -207,7 +213,8 @@ configure() {
 
 build() {
   log "Building with ${JOBS} parallel jobs"
-  cmake --build "${BUILD_DIR}" --parallel "${JOBS}"
+  # ccache: paths below the clone hashed relative to it, so that another clone's objects match.
+  CCACHE_BASEDIR="${REPO_ROOT}" cmake --build "${BUILD_DIR}" --parallel "${JOBS}"
 }
 
 # ---------------------------------------------------------------------------

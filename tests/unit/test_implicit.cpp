@@ -51,6 +51,16 @@ struct Chain : MechanicalSystem {
   }
 };
 
+// The chain with stiff springs and dampers: |lambda| up to about 2e6 1/s.
+Chain stiff_chain() {
+  Chain s;
+  s.k1 = 1e6;
+  s.k2 = 5e5;
+  s.c1 = 2e3;
+  s.c2 = 1e3;
+  return s;
+}
+
 MechanicalState start() {
   MechanicalState x;
   x.q = Eigen::Vector2d(0.02, -0.01);
@@ -98,11 +108,7 @@ TEST(Implicit, BackwardEulerIsFirstOrder) {
 TEST(Implicit, LargeStepsOnAStiffSystemRelaxToTheEquilibrium) {
   // Stiff springs and dampers (|lambda| up to 2e6 1/s): steps of 10 ms, 20000 times the explicit
   // stability limit, stay stable and end at the static equilibrium, where u = q1.
-  Chain s;
-  s.k1 = 1e6;
-  s.k2 = 5e5;
-  s.c1 = 2e3;
-  s.c2 = 1e3;
+  Chain s = stiff_chain();
   ImplicitEuler ie(s);
   MechanicalState x = start();
   for (int i = 0; i < 200; ++i) ASSERT_TRUE(ie.step(0.01 * i, 0.01, x)) << "step " << i;
@@ -194,11 +200,7 @@ TEST(Implicit, Ros2IsSecondOrderWithAnyJacobian) {
 TEST(Implicit, Ros2IsStableFarBeyondTheExplicitLimit) {
   // The stiff chain (|lambda| up to 2e6 1/s) in steps of 10 ms with its exact Jacobian: it ends
   // at rest at the static equilibrium.
-  Chain s;
-  s.k1 = 1e6;
-  s.k2 = 5e5;
-  s.c1 = 2e3;
-  s.c2 = 1e3;
+  Chain s = stiff_chain();
   const MechanicalState x = ros2_run(s, s.exact(), 2.0, 200);
   EXPECT_LT(x.v.norm(), 1e-6);
   EXPECT_NEAR(x.u[0], x.q[0], 1e-9);
