@@ -148,3 +148,18 @@ TEST(SeatedStart, OneModelPerConfigAndData) {
   sim::clear_model_cache();
   EXPECT_NE(sim::shared_occupant_model(c, nullptr).get(), a.get());  // built afresh
 }
+
+TEST(SeatedStart, ASettlingByRos2LeavesNoJacobianOfTheLockedBody) {
+  // settle_method integrator with the default ros2: its Jacobian was built on the locked body
+  // before t = 0; the seated start drops it, so the crash builds its own at t = 0.
+  sim::OccupantConfig c = nbdl_seat();
+  c.posture_maintenance.settle_time = 0.1;
+  c.posture_maintenance.settle_method = sim::SettleMethod::Integrator;
+  ASSERT_EQ(c.integrator.method, sim::Method::Ros2);
+  sim::OccupantSimulation s(std::make_shared<const sim::OccupantModel>(c));
+  EXPECT_EQ(s.time(), 0.0);
+  EXPECT_TRUE(s.state().jacobian_base.empty());
+  s.advance_to(1e-3);
+  ASSERT_FALSE(s.state().jacobian_base.empty());
+  EXPECT_EQ(sim::OccupantState::deserialize(s.state().jacobian_base).time, 0.0);
+}

@@ -1206,6 +1206,7 @@ void OccupantSimulation::settle() {
   for (int i = 0; i < m.nq; ++i) state_.y[static_cast<size_t>(i)] = q[i];
   state_.time = 0.0;
   state_.h_next = om.config().integrator.initial_step;
+  state_.jacobian_base.clear();  // a ros2 settling's Jacobian is of the locked body, not this one
   state_.sled_acc.t_set = 0.0;
   for (auto& c : state_.port_force) c.t_set = 0.0;
 }
