@@ -63,14 +63,12 @@ std::uint64_t directory_fingerprint(const std::filesystem::path& root) {
   return h;
 }
 
-}  // namespace
-
-std::shared_ptr<const ModelData> load_model_data(const std::filesystem::path& root) {
-  if (!std::filesystem::is_directory(root))
-    throw std::runtime_error("model data directory not found: " + root.string());
+// load_model_data with the directory's fingerprint already computed.
+std::shared_ptr<const ModelData> load(const std::filesystem::path& root,
+                                      std::uint64_t fingerprint) {
   auto d = std::make_shared<ModelData>();
   d->root = root;
-  d->fingerprint = directory_fingerprint(root);
+  d->fingerprint = fingerprint;
   d->regressions =
       anthropometry::load_regressions(checked(root, "anthropometry/ansur2_regressions.json"));
   d->skin = skin::load_template(root / "skin");
@@ -96,6 +94,14 @@ std::shared_ptr<const ModelData> load_model_data(const std::filesystem::path& ro
   return d;
 }
 
+}  // namespace
+
+std::shared_ptr<const ModelData> load_model_data(const std::filesystem::path& root) {
+  if (!std::filesystem::is_directory(root))
+    throw std::runtime_error("model data directory not found: " + root.string());
+  return load(root, directory_fingerprint(root));
+}
+
 std::shared_ptr<const ModelData> shared_model_data(const std::filesystem::path& root) {
   if (!std::filesystem::is_directory(root))
     throw std::runtime_error("model data directory not found: " + root.string());
@@ -107,7 +113,7 @@ std::shared_ptr<const ModelData> shared_model_data(const std::filesystem::path& 
     for (const auto& e : entries)
       if (e->fingerprint == key) return e;
   }
-  auto d = load_model_data(root);
+  auto d = load(root, key);
   std::lock_guard<std::mutex> lock(mutex);
   if (entries.size() >= 4) entries.pop_front();
   entries.push_back(d);

@@ -1509,9 +1509,9 @@ void OccupantSimulation::advance_ros2(double t_end) {
   if (state_.jacobian_base.empty()) {
     rebuild_here();
   } else {
-    if (!p.ros.has_jacobian() || p.ros_base != state_.jacobian_base)
-      build(OccupantState::deserialize(state_.jacobian_base));
-    base_time = OccupantState::deserialize(state_.jacobian_base).time;
+    const OccupantState base = OccupantState::deserialize(state_.jacobian_base);
+    if (!p.ros.has_jacobian() || p.ros_base != state_.jacobian_base) build(base);
+    base_time = base.time;
   }
   // Steps of span / 2^k (span = t_end - t at the start): the sizes repeat from one
   // communication step to the next, and so do their factorisations (Ros2 keeps them per size).
