@@ -420,6 +420,14 @@ bool ensure_simulation(Instance& c, const char* fn) {
         }
         cfg.resistance_scale.stiffness[static_cast<size_t>(r.region)] = p.*r.stiffness;
         cfg.resistance_scale.damping[static_cast<size_t>(r.region)] = p.*r.damping;
+        const double eta = p.*r.hysteresis;
+        if (!std::isfinite(eta) || (eta != -1.0 && (eta < 0.0 || eta > 0.95))) {
+          fail(c, fn,
+               std::string("parameter resistance.") + r.id + ".hysteresis = " +
+                   std::to_string(eta) + " refused: must be in [0, 0.95], or -1 (the laws' own)");
+          return false;
+        }
+        cfg.resistance_scale.hysteresis[static_cast<size_t>(r.region)] = eta;
       }
       e.impactor.enabled = imp == 1;
       e.impactor.mass = p.impactor_mass;

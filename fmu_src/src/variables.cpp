@@ -79,6 +79,7 @@ Parameters default_parameters() {
   for (const ResistanceScaleParameter& r : kResistanceScaleParameters) {
     p.*r.stiffness = c.resistance_scale.stiffness[static_cast<size_t>(r.region)];
     p.*r.damping = c.resistance_scale.damping[static_cast<size_t>(r.region)];
+    p.*r.hysteresis = c.resistance_scale.hysteresis[static_cast<size_t>(r.region)];
   }
   p.limbs_feet = e.limbs.feet_held ? "held" : "free";
   p.floor_z = e.seat.floor_z;
@@ -103,22 +104,28 @@ Parameters default_parameters() {
 const std::array<ResistanceScaleParameter, 6> kResistanceScaleParameters = {{
     {"lumbar_rotation", sim::ResistanceRegion::LumbarRotation,
      &Parameters::resistance_lumbar_rotation_stiffness,
-     &Parameters::resistance_lumbar_rotation_damping},
+     &Parameters::resistance_lumbar_rotation_damping,
+     &Parameters::resistance_lumbar_rotation_hysteresis},
     {"lumbar_translation", sim::ResistanceRegion::LumbarTranslation,
      &Parameters::resistance_lumbar_translation_stiffness,
-     &Parameters::resistance_lumbar_translation_damping},
+     &Parameters::resistance_lumbar_translation_damping,
+     &Parameters::resistance_lumbar_translation_hysteresis},
     {"thoracic_rotation", sim::ResistanceRegion::ThoracicRotation,
      &Parameters::resistance_thoracic_rotation_stiffness,
-     &Parameters::resistance_thoracic_rotation_damping},
+     &Parameters::resistance_thoracic_rotation_damping,
+     &Parameters::resistance_thoracic_rotation_hysteresis},
     {"thoracic_translation", sim::ResistanceRegion::ThoracicTranslation,
      &Parameters::resistance_thoracic_translation_stiffness,
-     &Parameters::resistance_thoracic_translation_damping},
+     &Parameters::resistance_thoracic_translation_damping,
+     &Parameters::resistance_thoracic_translation_hysteresis},
     {"cervical_rotation", sim::ResistanceRegion::CervicalRotation,
      &Parameters::resistance_cervical_rotation_stiffness,
-     &Parameters::resistance_cervical_rotation_damping},
+     &Parameters::resistance_cervical_rotation_damping,
+     &Parameters::resistance_cervical_rotation_hysteresis},
     {"cervical_translation", sim::ResistanceRegion::CervicalTranslation,
      &Parameters::resistance_cervical_translation_stiffness,
-     &Parameters::resistance_cervical_translation_damping},
+     &Parameters::resistance_cervical_translation_damping,
+     &Parameters::resistance_cervical_translation_hysteresis},
 }};
 
 BaseUnit base_unit(std::string_view u) {
@@ -377,6 +384,11 @@ Table build_table() {
         std::string("resistance.") + r.id + ".damping_scale", r.damping, "",
         "OccupantConfig.resistance_scale.damping",
         "Factor on the damping of the " + region + " joint laws, (0, 100]; 1 = as shipped");
+    b.real_parameter(std::string("resistance.") + r.id + ".hysteresis", r.hysteresis, "",
+                     "OccupantConfig.resistance_scale.hysteresis",
+                     "Hysteresis energy fraction eta of the " + region +
+                         " joint laws (both sides, stops included), [0, 0.95]; -1 = the laws' "
+                         "own (0.3 as shipped)");
   }
   b.string_parameter("limbs.hands", &Parameters::limbs_hands, env + "limbs.hands_on_thighs",
                      "Hands: free, or on_thighs (each hand held at its place over its thigh by a "

@@ -59,7 +59,10 @@ TEST(FmuEnvironment, RefusedEnvironmentValuesAreNamed) {
              "parameter resistance.cervical_rotation.stiffness_scale = -1.000000 refused: must "
              "be in (0, 100]"},
         Case{"resistance.lumbar_translation.damping_scale", nullptr, 200.0,
-             "parameter resistance.lumbar_translation.damping_scale = 200.000000 refused"}}) {
+             "parameter resistance.lumbar_translation.damping_scale = 200.000000 refused"},
+        Case{"resistance.thoracic_rotation.hysteresis", nullptr, 0.99,
+             "parameter resistance.thoracic_rotation.hysteresis = 0.990000 refused: must be in "
+             "[0, 0.95], or -1 (the laws' own)"}}) {
     Raw r;
     if (k.text)
       ASSERT_EQ(set_string(r, k.name, k.text), fmi2OK);

@@ -818,3 +818,31 @@ TEST(JointResistanceScaling, AxisLawScalesLoadsAndDampingOnly) {
   EXPECT_THROW(scale_axis_law(s, 0, 0.0, 1.0), std::invalid_argument);
   EXPECT_THROW(scale_axis_law(s, 1, 1.0, 1.0), std::invalid_argument);
 }
+
+// The hysteresis override (scale_axis_law's energy_fraction): both sides' eta set, the loading
+// curve untouched; the unloading branch follows the new eta (E = g(max(0, x - eta x_m) / (1 -
+// eta)) below the largest deflection x_m); out-of-range values refused.
+TEST(JointResistanceScaling, AxisLawHysteresisOverrideSetsBothSides) {
+  JointResistance r;
+  r.joint = "test";
+  r.kind = ResistanceKind::Revolute;
+  r.axes = {AxisLaw{sample_law(0.3, 2.0), 0.0, ""}};
+  JointResistance s = r;
+  scale_axis_law(s, 0, 1.0, 1.0, 0.7);
+  const Characteristic& a = r.axes[0].law;
+  const Characteristic& b = s.axes[0].law;
+  EXPECT_EQ(b.positive().energy_fraction, 0.7);
+  EXPECT_EQ(b.negative().energy_fraction, 0.7);
+  for (double x : {-0.25, -0.1, 0.05, 0.15, 0.22}) EXPECT_EQ(b.loading(x), a.loading(x)) << x;
+  // Unloading from 0.2 to 0.1: with eta 0.7 the load left is g((0.1 - 0.14) ...) = 0, with eta
+  // 0.3 it is positive: the larger eta gives back less.
+  HysteresisState h;
+  a.update_history(0.2, h);
+  EXPECT_GT(a.elastic(0.1, h), 0.0);
+  EXPECT_EQ(b.elastic(0.1, h), 0.0);
+  JointResistance u = r;
+  scale_axis_law(u, 0, 1.0, 1.0, -1.0);  // negative: unchanged
+  EXPECT_EQ(u.axes[0].law.positive().energy_fraction, a.positive().energy_fraction);
+  EXPECT_THROW(scale_axis_law(u, 0, 1.0, 1.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(scale_axis_law(u, 0, 1.0, 1.0, NAN), std::invalid_argument);
+}

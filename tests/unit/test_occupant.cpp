@@ -98,6 +98,18 @@ TEST(Occupant, InvalidConfigRefusedNamingTheField) {
   EXPECT_NE(refused(c).find("OccupantConfig.posture[0].rotation"), std::string::npos);
   c.posture = {{"C0C1", Vec3(0.0, 0.1, 0.0)}, {"C0C1", Vec3::Zero()}};
   EXPECT_NE(refused(c).find("OccupantConfig.posture[1].joint = 'C0C1'"), std::string::npos);
+  c = {};
+  c.resistance_scale.damping[static_cast<size_t>(ResistanceRegion::CervicalRotation)] = 0.0;
+  EXPECT_NE(refused(c).find("OccupantConfig.resistance_scale.damping (cervical rotation) = 0"),
+            std::string::npos)
+      << refused(c);
+  c = {};
+  c.resistance_scale.hysteresis[static_cast<size_t>(ResistanceRegion::LumbarTranslation)] = 0.96;
+  EXPECT_NE(refused(c).find("OccupantConfig.resistance_scale.hysteresis (lumbar translation)"),
+            std::string::npos)
+      << refused(c);
+  c.resistance_scale.hysteresis[static_cast<size_t>(ResistanceRegion::LumbarTranslation)] = 0.95;
+  EXPECT_NO_THROW(validate(c));
   // Refused by the model constructor too, before anything is built.
   c.gravity = -2.0;
   EXPECT_THROW(OccupantModel{c}, std::invalid_argument);

@@ -230,19 +230,25 @@ JointResistance scaled(const JointResistance& r, double lambda) {
   return o;
 }
 
-void scale_axis_law(JointResistance& r, int axis, double stiffness, double damping) {
+void scale_axis_law(JointResistance& r, int axis, double stiffness, double damping,
+                    double energy_fraction) {
   if (!std::isfinite(stiffness) || stiffness <= 0.0 || !std::isfinite(damping) || damping <= 0.0)
     throw std::invalid_argument("joint resistance '" + r.joint + "': scale factors " +
                                 std::to_string(stiffness) + ", " + std::to_string(damping) +
                                 " must be positive numbers");
+  if (!std::isfinite(energy_fraction) || energy_fraction >= 1.0)
+    throw std::invalid_argument("joint resistance '" + r.joint + "': hysteresis energy fraction " +
+                                std::to_string(energy_fraction) +
+                                " must be below 1 (negative: unchanged)");
   if (axis < 0 || axis >= static_cast<int>(r.axes.size()))
     throw std::invalid_argument("joint resistance '" + r.joint + "': no axis " +
                                 std::to_string(axis));
   AxisLaw& a = r.axes[static_cast<size_t>(axis)];
   const std::string what = r.joint + " law " + std::to_string(axis);
-  a.law = Characteristic(scaled_side(a.law.positive(), 1.0, stiffness, what),
-                         scaled_side(a.law.negative(), 1.0, stiffness, what),
-                         a.law.damping() * damping, what);
+  Side pos = scaled_side(a.law.positive(), 1.0, stiffness, what);
+  Side neg = scaled_side(a.law.negative(), 1.0, stiffness, what);
+  if (energy_fraction >= 0.0) pos.energy_fraction = neg.energy_fraction = energy_fraction;
+  a.law = Characteristic(std::move(pos), std::move(neg), a.law.damping() * damping, what);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -111,6 +111,7 @@ std::uint64_t config_key(const OccupantConfig& c) {
     f.f64(x);
   for (double x : c.resistance_scale.stiffness) f.f64(x);
   for (double x : c.resistance_scale.damping) f.f64(x);
+  for (double x : c.resistance_scale.hysteresis) f.f64(x);
   f.u64(static_cast<std::uint64_t>(e.belts.system));
   for (double x :
        {e.belts.slack, e.belts.pretension, e.belts.friction, e.impactor.mass, e.impactor.velocity,
@@ -217,6 +218,10 @@ void validate(const OccupantConfig& c, const body::ModelData& data) {
       if (!std::isfinite(v) || v <= 0.0 || v > 100.0)
         bad(std::string("resistance_scale.") + what + " (" + region + ")", str(v),
             "must be in (0, 100]");
+    const double eta = c.resistance_scale.hysteresis[static_cast<size_t>(r)];
+    if (!std::isfinite(eta) || (eta != -1.0 && (eta < 0.0 || eta > 0.95)))
+      bad("resistance_scale.hysteresis (" + region + ")", str(eta),
+          "must be in [0, 0.95], or -1 (the law's own)");
   }
   if (!std::isfinite(c.torso_angle) || std::abs(c.torso_angle) >= 0.8)
     bad("torso_angle", str(c.torso_angle), "must be finite with |angle| < 0.8 rad");
@@ -389,7 +394,8 @@ std::vector<forces::JointResistance> scaled_laws(const body::HumanBody& h,
     for (int a = 0; a < r.size(); ++a) {
       const auto region =
           static_cast<size_t>(resistance_region(m, m.v_index[static_cast<size_t>(body)] + a));
-      forces::scale_axis_law(r, a, scale.stiffness[region], scale.damping[region]);
+      forces::scale_axis_law(r, a, scale.stiffness[region], scale.damping[region],
+                             scale.hysteresis[region]);
     }
   }
   return out;

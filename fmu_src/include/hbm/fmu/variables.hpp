@@ -100,6 +100,18 @@ struct Parameters {
       1.0;  // 1, ResistanceScale::stiffness (cervical_translation)
   double resistance_cervical_translation_damping =
       1.0;  // 1, ResistanceScale::damping (cervical_translation)
+  double resistance_lumbar_rotation_hysteresis =
+      -1.0;  // 1 (eta), ResistanceScale::hysteresis (lumbar_rotation); -1: the laws' own
+  double resistance_lumbar_translation_hysteresis =
+      -1.0;  // 1 (eta), ResistanceScale::hysteresis (lumbar_translation); -1: the laws' own
+  double resistance_thoracic_rotation_hysteresis =
+      -1.0;  // 1 (eta), ResistanceScale::hysteresis (thoracic_rotation); -1: the laws' own
+  double resistance_thoracic_translation_hysteresis =
+      -1.0;  // 1 (eta), ResistanceScale::hysteresis (thoracic_translation); -1: the laws' own
+  double resistance_cervical_rotation_hysteresis =
+      -1.0;  // 1 (eta), ResistanceScale::hysteresis (cervical_rotation); -1: the laws' own
+  double resistance_cervical_translation_hysteresis =
+      -1.0;  // 1 (eta), ResistanceScale::hysteresis (cervical_translation); -1: the laws' own
 
   std::string limbs_feet;  // "free", "held"
   bool operator==(const Parameters&) const = default;
@@ -108,13 +120,14 @@ struct Parameters {
 /// gravity 9.81 m/s^2, the core's default integrator (OccupantConfig::default_integrator()).
 Parameters default_parameters();
 
-/// The spine regions whose joint laws the parameters resistance.<id>.stiffness_scale and
-/// .damping_scale scale (sim::ResistanceScale), with their fields.
+/// The spine regions whose joint laws the parameters resistance.<id>.stiffness_scale,
+/// .damping_scale and .hysteresis scale or set (sim::ResistanceScale), with their fields.
 struct ResistanceScaleParameter {
-  const char* id;                 // "lumbar_rotation", ..., the parameters' middle name
-  sim::ResistanceRegion region;   // the region scaled
-  double Parameters::*stiffness;  // its stiffness factor's field
-  double Parameters::*damping;    // its damping factor's field
+  const char* id;                  // "lumbar_rotation", ..., the parameters' middle name
+  sim::ResistanceRegion region;    // the region scaled
+  double Parameters::*stiffness;   // its stiffness factor's field
+  double Parameters::*damping;     // its damping factor's field
+  double Parameters::*hysteresis;  // its hysteresis energy fraction's field (-1: the laws' own)
 };
 extern const std::array<ResistanceScaleParameter, 6> kResistanceScaleParameters;
 

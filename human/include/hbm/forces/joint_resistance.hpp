@@ -162,10 +162,13 @@ struct JointResistance {
 JointResistance scaled(const JointResistance& r, double lambda);
 
 /// The law of axis `axis` of r (AxisLaw order) with its loads times `stiffness` (loading curve
-/// values and stop stiffness; deflections, stop onsets and widths, hysteresis unchanged) and its
-/// damping times `damping`. Throws std::invalid_argument naming the joint if a factor is not
-/// positive and finite or the axis is out of range.
-void scale_axis_law(JointResistance& r, int axis, double stiffness, double damping);
+/// values and stop stiffness; deflections, stop onsets and widths unchanged) and its damping
+/// times `damping`; with `energy_fraction` >= 0 both sides' hysteresis energy fraction eta is set
+/// to it (negative: unchanged). Throws std::invalid_argument naming the joint if a factor is not
+/// positive and finite, energy_fraction is not below 1 (or not finite), or the axis is out of
+/// range.
+void scale_axis_law(JointResistance& r, int axis, double stiffness, double damping,
+                    double energy_fraction = -1.0);
 
 /// The history of every joint of a ResistanceSet (Data style: apart from the constant set).
 struct ResistanceState {

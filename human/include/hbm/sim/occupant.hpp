@@ -175,13 +175,18 @@ std::string_view resistance_region_name(ResistanceRegion r);
 /// Scale factors of the joint laws by region (OccupantConfig::resistance_scale), for sensitivity
 /// studies and the identification of lumped in-vivo properties (issue 22): each law of the
 /// region has its loads (loading curve and stop stiffness) times `stiffness` and its damping
-/// times `damping`; deflections, stop onsets and hysteresis unchanged. 1 = the shipped laws.
+/// times `damping`, and, where `hysteresis` >= 0, the hysteresis energy fraction eta of both
+/// sides (forces/characteristic.hpp) set to it; deflections and stop onsets unchanged. Factors 1
+/// and hysteresis -1 = the shipped laws.
 struct ResistanceScale {
-  std::array<double, kResistanceRegionCount> stiffness;  // 1, per ResistanceRegion, in (0, 100]
-  std::array<double, kResistanceRegionCount> damping;    // 1, per ResistanceRegion, in (0, 100]
+  std::array<double, kResistanceRegionCount> stiffness;   // 1, per ResistanceRegion, in (0, 100]
+  std::array<double, kResistanceRegionCount> damping;     // 1, per ResistanceRegion, in (0, 100]
+  std::array<double, kResistanceRegionCount> hysteresis;  // 1 (eta), per ResistanceRegion, in
+                                                          // [0, 0.95]; -1: the law's own
   ResistanceScale() {
     stiffness.fill(1.0);
     damping.fill(1.0);
+    hysteresis.fill(-1.0);
   }
   bool operator==(const ResistanceScale&) const = default;
 };
