@@ -370,13 +370,18 @@ bool ensure_simulation(Instance& c, const char* fn) {
       const int internal = pick("contact.internal", p.contact_internal, {"off", "on"});
       const int slip = pick("belts.slip", p.belts_slip, {"off", "on"});
       const int snug = pick("belts.snug", p.belts_snug, {"off", "on"});
+      const int laws = pick("resistance.laws", p.resistance_laws, {"in_vitro", "in_vivo"});
       const int pm =
           pick("posture_maintenance", p.posture_maintenance, {"off", "spine_hips", "all"});
       const int sm = pick("posture_maintenance.settle_method", p.posture_maintenance_settle_method,
                           {"implicit", "integrator"});
+      const int follow =
+          pick("posture_maintenance.follow", p.posture_maintenance_follow, {"none", "gravity"});
       if (seat < 0 || place < 0 || floor < 0 || hands < 0 || feet < 0 || hr < 0 || imp < 0 ||
-          internal < 0 || slip < 0 || snug < 0 || pm < 0 || sm < 0)
+          internal < 0 || slip < 0 || snug < 0 || laws < 0 || pm < 0 || sm < 0 || follow < 0)
         return false;
+      cfg.posture_maintenance.follow_gravity = follow == 1;
+      cfg.in_vivo_laws = laws == 1;
       cfg.torso_angle = p.torso_angle;
       cfg.posture_maintenance.enabled = pm > 0;
       cfg.posture_maintenance.all_joints = pm == 2;

@@ -65,6 +65,7 @@ Parameters default_parameters() {
                           : c.posture_maintenance.all_joints ? "all"
                                                              : "spine_hips";
   p.posture_maintenance_settle = c.posture_maintenance.settle_time;
+  p.posture_maintenance_follow = c.posture_maintenance.follow_gravity ? "gravity" : "none";
   p.posture_maintenance_settle_method =
       std::string(sim::settle_method_name(c.posture_maintenance.settle_method));
   const sim::EnvironmentConfig& e = c.environment;
@@ -92,6 +93,7 @@ Parameters default_parameters() {
   p.belts_friction = e.belts.friction;
   p.belts_slip = e.belts.slip ? "on" : "off";
   p.belts_snug = e.belts.snug ? "on" : "off";
+  p.resistance_laws = c.in_vivo_laws ? "in_vivo" : "in_vitro";
   p.impactor = e.impactor.enabled ? "hub" : "none";
   p.impactor_mass = e.impactor.mass;
   p.impactor_velocity = e.impactor.velocity;
@@ -351,6 +353,12 @@ Table build_table() {
       "Euler in steps of at most 1 ms, about a second; the default) or explicit (the "
       "time integrator of integrator.method, the method before issue 23: a minute "
       "or more)");
+  b.string_parameter("posture_maintenance.follow", &Parameters::posture_maintenance_follow,
+                     "OccupantConfig.posture_maintenance.follow_gravity",
+                     "What the actuators' held torques follow after the settling: gravity (the "
+                     "default: the torque that holds each joint's load against gravity at the "
+                     "current posture, less that at the settled one, is added to the settled "
+                     "torque) or none (the settled torques, constant)");
   // Environment.
   const std::string env = "OccupantConfig.environment.";
   b.string_parameter("seat", &Parameters::seat, env + "seat",
@@ -373,6 +381,10 @@ Table build_table() {
                      "Floor: none, or plane (horizontal, under the feet)");
   b.real_parameter("floor.z", &Parameters::floor_z, "m", env + "seat.floor_z",
                    "Floor height, SAE J211 sled frame z (down); seat.placement given");
+  b.string_parameter("resistance.laws", &Parameters::resistance_laws, "OccupantConfig.in_vivo_laws",
+                     "in_vivo: the spine's joint laws with the lumped in-vivo factors identified "
+                     "on the NBDL volunteers (resources/joint_resistance/in_vivo.json: muscles "
+                     "included, as the paper's laws); in_vitro: the cadaver segments' laws alone");
   for (const ResistanceScaleParameter& r : kResistanceScaleParameters) {
     std::string region(r.id);
     std::replace(region.begin(), region.end(), '_', ' ');

@@ -71,7 +71,7 @@ TEST(FmuHumanBody, ModelDescriptionFromTheTable) {
   // (seat, head restraint, belts, impactor), 7 of the flexible thorax (chest deflections, rate,
   // VC), 4 of the posture (torso angle, posture maintenance, its settling time and method), 12
   // femur section loads (force and moment x, y, z, left and right), 7 running injury criteria.
-  EXPECT_EQ(md.variables.size(), 349u);
+  EXPECT_EQ(md.variables.size(), 351u);
   const auto& cs = fmu().co_simulation();
   EXPECT_EQ(cs.model_identifier, "HumanBody");
   EXPECT_TRUE(cs.can_handle_variable_communication_step_size);

@@ -287,6 +287,36 @@ TEST(InternalContact, FrictionOpposesSlidingAndKeepsThirdLaw) {
   EXPECT_LT(net.ang.norm(), 1e-9);
 }
 
+// A pair's own law (the chin on the chest's mechanism): the pair presses with its law, not the
+// default; a law for a pair that is not listed is refused naming it.
+TEST(InternalContact, PairLawReplacesTheDefaultForThatPair) {
+  const Boxes bx;
+  const Eigen::VectorXd q0 = bx.q(Vec3::Zero(), Quat::Identity(), Vec3(1.0, 0.0, 0.0));
+  const double depth = 0.005;
+  const Eigen::VectorXd q = bx.q(Vec3::Zero(), Quat::Identity(), Vec3(0.1 - depth, 0.01, 0.01));
+  auto total_force = [&](const InternalContact& ic) {
+    Data data(bx.model);
+    forward_kinematics(bx.model, data, q, Eigen::VectorXd::Zero(bx.model.nv));
+    ic.apply(data, ic.initial_state());
+    return data.X_base[0].apply_inverse(data.f_ext[0]).lin.norm();
+  };
+  const InternalContact plain(bx.model, bx.nodes, {{"boxA", "boxB"}}, linear_law(1e6), q0);
+  const InternalContact own(bx.model, bx.nodes, {{"boxA", "boxB"}}, linear_law(1e6), q0,
+                            {{"boxA-boxB", linear_law(3e6)}});
+  ASSERT_EQ(own.laws().size(), 2U);
+  EXPECT_EQ(own.pairs()[0].law, 1);
+  EXPECT_EQ(plain.pairs()[0].law, 0);
+  const double f1 = total_force(plain), f3 = total_force(own);
+  EXPECT_GT(f1, 0.0);
+  EXPECT_NEAR(f3, 3.0 * f1, 1e-9 * f3);
+  const std::string m = invalid_argument_of([&] {
+    InternalContact(bx.model, bx.nodes, {{"boxA", "boxB"}}, linear_law(1e6), q0,
+                    {{"boxC-boxB", linear_law(1e6)}});
+  });
+  EXPECT_NE(m.find("'boxC-boxB'"), std::string::npos) << m;
+  EXPECT_NE(m.find("boxA-boxB"), std::string::npos) << m;
+}
+
 TEST(InternalContact, BadPairsThrowNamingThePair) {
   const Boxes bx;
   const Eigen::VectorXd q0 = bx.q(Vec3::Zero(), Quat::Identity(), Vec3(1.0, 0.0, 0.0));

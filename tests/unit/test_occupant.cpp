@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hbm/body/model_data.hpp"
 #include "hbm/multibody/algorithms.hpp"
 
 using namespace hbm;
@@ -66,6 +67,61 @@ TEST(Occupant, FramesConvertOnceAndBack) {
   EXPECT_NEAR((om.base_acceleration(Vec3::Zero()) - Vec3(0, 0, kG)).norm(), 0.0, 1e-15);
   EXPECT_NEAR((om.base_acceleration(Vec3(100, 0, 0)) - Vec3(100, 0, kG)).norm(), 0.0, 1e-13);
   EXPECT_NEAR((om.base_acceleration(Vec3(0, 5, 0)) - Vec3(0, -5, kG)).norm(), 0.0, 1e-13);
+}
+
+// The lumped in-vivo factors (joint_resistance/in_vivo.json): read with their keys checked, and
+// applied on top of the user's scale only when OccupantConfig::in_vivo_laws.
+TEST(Occupant, InVivoFactorsReadCheckedAndApplied) {
+  const nlohmann::json good = nlohmann::json::parse(R"({"format": "hbm.in_vivo_factors",
+      "version": 1, "regions": {"cervical_rotation": {"stiffness": 2, "damping": 10,
+      "hysteresis": 0.5}, "lumbar_translation": {"stiffness": 1, "damping": 3}}})");
+  const auto f = body::in_vivo_factors_from_json(good, "test.json");
+  ASSERT_EQ(f.size(), 2U);
+  EXPECT_EQ(f[0].region, "cervical_rotation");
+  EXPECT_EQ(f[0].damping, 10.0);
+  EXPECT_EQ(f[1].hysteresis, -1.0);
+  for (
+      const auto& [text, expect] :
+      {std::pair{
+           R"({"format": "hbm.in_vivo_factors", "version": 1, "regions": {"cervical_rotation": {"stifness": 2, "damping": 1}}})",
+           "key 'stifness'"},
+       std::pair{
+           R"({"format": "hbm.in_vivo_factors", "version": 1, "regions": {"cervical_rotation": {"stiffness": 0, "damping": 1}}})",
+           "stiffness = 0"},
+       std::pair{
+           R"({"format": "hbm.in_vivo_factors", "version": 1, "regions": {"cervical_rotation": {"stiffness": 1, "damping": 1, "hysteresis": 0.99}}})",
+           "hysteresis"},
+       std::pair{R"({"format": "hbm.in_vivo_factors", "version": 2, "regions": {}})", "'version'"},
+       std::pair{R"({"format": "hbm.in_vivo_factors", "version": 1, "regions": {}, "extra": 1})",
+                 "'extra'"}}) {
+    const std::string m = message_of(
+        [&] { (void)body::in_vivo_factors_from_json(nlohmann::json::parse(text), "test.json"); });
+    EXPECT_NE(m.find("test.json"), std::string::npos) << m;
+    EXPECT_NE(m.find(expect), std::string::npos) << m;
+  }
+
+  body::ModelData data;
+  data.in_vivo = f;
+  OccupantConfig c;
+  const auto cr = static_cast<size_t>(ResistanceRegion::CervicalRotation);
+  const auto lt = static_cast<size_t>(ResistanceRegion::LumbarTranslation);
+  c.resistance_scale.damping[cr] = 2.0;
+  c.resistance_scale.hysteresis[lt] = 0.4;
+  ResistanceScale s = effective_resistance_scale(c, data);
+  EXPECT_EQ(s.stiffness[cr], 2.0);
+  EXPECT_EQ(s.damping[cr], 20.0);    // the user's 2 times the in-vivo 10
+  EXPECT_EQ(s.hysteresis[cr], 0.5);  // the in-vivo eta
+  EXPECT_EQ(s.damping[lt], 3.0);
+  EXPECT_EQ(s.hysteresis[lt], 0.4);  // the user's eta wins
+  c.in_vivo_laws = false;
+  EXPECT_EQ(effective_resistance_scale(c, data), c.resistance_scale);
+  c.in_vivo_laws = true;
+  data.in_vivo[1].region = "lumbar_twist";
+  const std::string m = message_of([&] { (void)effective_resistance_scale(c, data); });
+  EXPECT_NE(m.find("'lumbar_twist'"), std::string::npos) << m;
+  EXPECT_NE(m.find("cervical_rotation"), std::string::npos) << m;
+  // The shipped data's regions are all known.
+  EXPECT_NO_THROW((void)effective_resistance_scale(OccupantConfig{}, *body::default_model_data()));
 }
 
 TEST(Occupant, InvalidConfigRefusedNamingTheField) {

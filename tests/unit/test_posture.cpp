@@ -61,11 +61,12 @@ TEST(PostureActuators, DrivenAgainstItsTorqueTheActuatorRisesTowards23TimesIsome
   forces::PostureState s = act.locked_state(q);
   s.phase = forces::PosturePhase::Active;
   s.torque = {Eigen::Vector3d(0.0, 5.0, 0.0)};
+  const Data d(m);  // not read: s.gravity is empty (held torques constant)
   double prev = 0.0;
   for (double w : {0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 30.0, 100.0, 1000.0}) {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv), tau = Eigen::VectorXd::Zero(m.nv);
     v[1] = -w;  // rad/s, against the torque
-    act.add_generalized_forces(q, v, s, tau);
+    act.add_generalized_forces(m, d, q, v, s, tau);
     EXPECT_NEAR(tau[0], 0.0, 1e-15);
     EXPECT_NEAR(tau[2], 0.0, 1e-15);
     if (w == 0.0) {
@@ -79,7 +80,7 @@ TEST(PostureActuators, DrivenAgainstItsTorqueTheActuatorRisesTowards23TimesIsome
   EXPECT_GT(prev, 0.99 * 2.3 * 5.0);
   Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv), tau = Eigen::VectorXd::Zero(m.nv);
   v[1] = 5.0;  // with the torque at half of w_max
-  act.add_generalized_forces(q, v, s, tau);
+  act.add_generalized_forces(m, d, q, v, s, tau);
   EXPECT_NEAR(tau[1], 5.0 * (0.5 / 3.0), 1e-12);
 }
 
@@ -92,13 +93,45 @@ TEST(PostureActuators, LocksHoldTheInitialRotationAndRefuseBadJoints) {
   const Quat r(Eigen::AngleAxisd(0.01, Vec3::UnitY()));
   q.segment<4>(0) << r.w(), r.x(), r.y(), r.z();
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(m.nv);
-  act.add_generalized_forces(q, Eigen::VectorXd::Zero(m.nv), s, tau);
+  act.add_generalized_forces(m, Data(m), q, Eigen::VectorXd::Zero(m.nv), s, tau);
   EXPECT_NEAR(tau[1], -3.0, 1e-9);
   EXPECT_THROW(forces::PostureActuators(m, {"knee"}, HillCurve{}, 300.0, 3.0),
                std::invalid_argument);
   HillCurve bad;
   bad.eccentric_max = 0.9;
   EXPECT_THROW(forces::PostureActuators(m, {"neck"}, bad, 300.0, 3.0), std::invalid_argument);
+}
+
+// Held torques that follow gravity (forces/posture.hpp): a head (4.5 kg, centre 0.1 m above its
+// joint) held upright carries no gravity torque; pitched forward by 0.3 rad the torque that holds
+// it is m g 0.1 sin(0.3) about the joint's y (extension: negative about y left, whose positive
+// rotation is flexion), and the actuator's held torque has changed by exactly that from the
+// settled one; without follow_gravity it stays the settled one.
+TEST(PostureActuators, HeldTorqueFollowsGravityOnTheCurrentPosture) {
+  const Model m = one_joint();
+  const forces::PostureActuators act(m, {"neck"}, HillCurve{}, 300.0, 3.0);
+  const double g = 9.81;
+  Eigen::VectorXd q = m.neutral_configuration();
+  forces::PostureState follow = act.locked_state(q), fixed = act.locked_state(q);
+  act.activate(m, q, g, follow, true);
+  act.activate(m, q, g, fixed, false);
+  ASSERT_EQ(follow.gravity.size(), 1U);
+  EXPECT_NEAR(follow.gravity[0].norm(), 0.0, 1e-12);  // upright: no gravity torque
+  EXPECT_TRUE(fixed.gravity.empty());
+  follow.stiffness = fixed.stiffness = {0.0};  // the held torque alone
+  const Quat r(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
+  q.segment<4>(0) << r.w(), r.x(), r.y(), r.z();
+  Data d(m);
+  forward_kinematics(m, d, q);
+  const auto G = act.gravity_torques(m, d, g);
+  EXPECT_NEAR(G[0].y(), -4.5 * g * 0.1 * std::sin(0.3), 1e-9);
+  EXPECT_NEAR(G[0].x(), 0.0, 1e-12);
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv);
+  Eigen::VectorXd t1 = Eigen::VectorXd::Zero(m.nv), t2 = Eigen::VectorXd::Zero(m.nv);
+  act.add_generalized_forces(m, d, q, v, follow, t1);
+  act.add_generalized_forces(m, d, q, v, fixed, t2);
+  EXPECT_NEAR(t1[1] - t2[1], G[0].y(), 1e-9);
+  EXPECT_LT(t1[1], t2[1] - 1.0);  // N m: it holds the pitched head back
 }
 
 // The postural stiffness of the 50M's trunk (forces/posture.hpp, alpha): the driving-point

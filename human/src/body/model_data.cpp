@@ -1,6 +1,7 @@
 #include "hbm/body/model_data.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <fstream>
 #include <iterator>
@@ -33,6 +34,53 @@ nlohmann::json read_json(const std::filesystem::path& p) {
   }
 }
 }  // namespace
+
+std::vector<InVivoFactors> in_vivo_factors_from_json(const nlohmann::json& j,
+                                                     const std::string& what) {
+  auto fail = [&](const std::string& key, const std::string& why) {
+    throw std::invalid_argument(what + ": " + key + " " + why);
+  };
+  if (!j.is_object()) fail("(top level)", "must be an object");
+  for (const auto& [k, v] : j.items()) {
+    (void)v;
+    if (k != "format" && k != "version" && k != "description" && k != "source" && k != "regions")
+      fail("'" + k + "'",
+           "is not a key of hbm.in_vivo_factors (format, version, description, "
+           "source, regions)");
+  }
+  if (!j.contains("format") || j["format"] != "hbm.in_vivo_factors")
+    fail("'format'", "must be \"hbm.in_vivo_factors\"");
+  if (!j.contains("version") || j["version"] != 1) fail("'version'", "must be 1");
+  if (!j.contains("regions") || !j["regions"].is_object()) fail("'regions'", "must be an object");
+  std::vector<InVivoFactors> out;
+  for (const auto& [region, r] : j["regions"].items()) {
+    const std::string at = "'regions." + region + "'";
+    if (!r.is_object()) fail(at, "must be an object");
+    InVivoFactors f;
+    f.region = region;
+    for (const auto& [k, v] : r.items()) {
+      if (k != "stiffness" && k != "damping" && k != "hysteresis")
+        fail(at + " key '" + k + "'", "is not one of stiffness, damping, hysteresis");
+      if (!v.is_number()) fail(at + "." + k, "must be a number");
+    }
+    for (const char* k : {"stiffness", "damping"}) {
+      if (!r.contains(k)) fail(at + "." + k, "is missing");
+      const double x = r[k].get<double>();
+      if (!std::isfinite(x) || x <= 0.0 || x > 100.0)
+        fail(at + "." + k + " = " + std::to_string(x), "must be in (0, 100]");
+      (std::string(k) == "stiffness" ? f.stiffness : f.damping) = x;
+    }
+    if (r.contains("hysteresis")) {
+      f.hysteresis = r["hysteresis"].get<double>();
+      if (!std::isfinite(f.hysteresis) ||
+          (f.hysteresis != -1.0 && (f.hysteresis < 0.0 || f.hysteresis > 0.95)))
+        fail(at + ".hysteresis = " + std::to_string(f.hysteresis),
+             "must be in [0, 0.95], or -1 (the law's own)");
+    }
+    out.push_back(f);
+  }
+  return out;
+}
 
 namespace {
 
@@ -80,6 +128,12 @@ std::shared_ptr<const ModelData> load(const std::filesystem::path& root,
   try {
     d->skin_law = contact::contact_law_from_json(read_json(checked(root, "contact/skin.json")),
                                                  (root / "contact/skin.json").string());
+    d->in_vivo =
+        in_vivo_factors_from_json(read_json(checked(root, "joint_resistance/in_vivo.json")),
+                                  (root / "joint_resistance/in_vivo.json").string());
+    d->chin_chest_law =
+        contact::contact_law_from_json(read_json(checked(root, "contact/chin_chest.json")),
+                                       (root / "contact/chin_chest.json").string());
     d->webbing = contact::belt_material_from_json(read_json(checked(root, "belts/webbing.json")),
                                                   (root / "belts/webbing.json").string());
     try {

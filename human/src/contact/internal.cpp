@@ -388,9 +388,11 @@ ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::str
 
 InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
                                  const std::vector<std::pair<std::string, std::string>>& pairs,
-                                 ContactLaw law, const Eigen::VectorXd& q0)
-    : nodes_(&nodes), law_(std::move(law)) {
-  law_.validate("internal contact");
+                                 ContactLaw law, const Eigen::VectorXd& q0,
+                                 const std::vector<std::pair<std::string, ContactLaw>>& pair_laws)
+    : nodes_(&nodes) {
+  law.validate("internal contact");
+  laws_.push_back(std::move(law));
   check_configuration(model, q0);
   const int nb = model.nbodies;
 
@@ -515,6 +517,22 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
                           (pos[static_cast<size_t>(k)] - data.p_base[a]));
     }
   }
+
+  // The pairs' own laws.
+  for (const auto& [name, pl] : pair_laws) {
+    InternalPair* hit = nullptr;
+    for (InternalPair& p : pairs_)
+      if (p.name == name) hit = &p;
+    if (!hit) {
+      std::string names;
+      for (const InternalPair& p : pairs_) names += (names.empty() ? "" : ", ") + p.name;
+      throw std::invalid_argument("internal contact: a law for the pair '" + name +
+                                  "', which is not one of the pairs (" + names + ")");
+    }
+    pl.validate("internal contact pair " + name);
+    laws_.push_back(pl);
+    hit->law = static_cast<int>(laws_.size()) - 1;
+  }
 }
 
 InternalState InternalContact::initial_state() const {
@@ -540,17 +558,18 @@ InternalStats InternalContact::apply(Data& data, const InternalState& state) con
                                   std::to_string(hist.size()) + " nodes, expected " +
                                   std::to_string(pr.nodes.size()));
     }
-    for_each_contact(*nodes_, pr, hulls_, data, law_.max_depth, stats, [&](const NodeContact& c) {
+    const ContactLaw& law = laws_[static_cast<size_t>(pr.law)];
+    for_each_contact(*nodes_, pr, hulls_, data, law.max_depth, stats, [&](const NodeContact& c) {
       const Vec3 v = nodes_->velocity(data, c.node) - point_velocity(data, pr.body_b, c.x);
       const double vn = v.dot(c.normal);
-      const double sigma = law_.normal_stress(c.depth, -vn, hist[static_cast<size_t>(c.index)]);
+      const double sigma = law.normal_stress(c.depth, -vn, hist[static_cast<size_t>(c.index)]);
       if (!(sigma > 0.0)) return;
       const double fn = sigma * nodes_->nodes[static_cast<size_t>(c.node)].area;
       Vec3 F = fn * c.normal;
-      if (law_.friction > 0.0) {
+      if (law.friction > 0.0) {
         const Vec3 vt = v - vn * c.normal;
-        F -= (law_.friction * fn /
-              std::sqrt(vt.squaredNorm() + law_.slip_velocity * law_.slip_velocity)) *
+        F -= (law.friction * fn /
+              std::sqrt(vt.squaredNorm() + law.slip_velocity * law.slip_velocity)) *
              vt;
       }
       nodes_->add_force(data, c.node, F);
@@ -572,7 +591,8 @@ void InternalContact::update_history(const Data& data, InternalState& state) con
     std::vector<double>& hist = state.pairs[i].max_depth;
     hist.resize(pairs_[i].nodes.size());
     depth.assign(hist.size(), 0.0);
-    for_each_contact(*nodes_, pairs_[i], hulls_, data, law_.max_depth, stats,
+    for_each_contact(*nodes_, pairs_[i], hulls_, data,
+                     laws_[static_cast<size_t>(pairs_[i].law)].max_depth, stats,
                      [&](const NodeContact& c) { depth[static_cast<size_t>(c.index)] = c.depth; });
     for (size_t j = 0; j < hist.size(); ++j)
       hist[j] = depth[j] > 0.0 ? std::max(hist[j], depth[j]) : 0.0;

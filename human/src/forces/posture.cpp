@@ -115,12 +115,52 @@ std::vector<Eigen::Vector3d> PostureActuators::lock_torques(const Eigen::VectorX
 }
 
 void PostureActuators::activate(const Model& model, const Eigen::VectorXd& q, double g,
-                                PostureState& s) const {
+                                PostureState& s, bool follow_gravity) const {
   s.torque = lock_torques(q, Eigen::VectorXd::Zero(model.nv), s);
   s.lock.clear();
   for (size_t i = 0; i < body_.size(); ++i) s.lock.push_back(q.segment<4>(qr_[i]));
   s.stiffness = postural_stiffness(model, q, g);
+  s.gravity.clear();
+  s.g = 0.0;
+  if (follow_gravity) {
+    Data d(model);
+    forward_kinematics(model, d, q);
+    s.gravity = gravity_torques(model, d, g);
+    s.g = g;
+  }
   s.phase = PosturePhase::Active;
+}
+
+std::vector<Eigen::Vector3d> PostureActuators::gravity_torques(const Model& model, const Data& d,
+                                                               double g) const {
+  const auto nb = static_cast<size_t>(model.nbodies);
+  std::vector<double> mass(nb, 0.0);
+  std::vector<Vec3> moment(nb, Vec3::Zero());  // kg m, base coordinates
+  for (int b = model.nbodies - 1; b >= 0; --b) {
+    const auto k = static_cast<size_t>(b);
+    const Inertia& I = model.inertia[k];
+    mass[k] += I.m;
+    moment[k] += I.m * (d.p_base[k] + d.R_base[k] * I.com());
+    const int p = model.parent[k];
+    if (p >= 0) {
+      mass[static_cast<size_t>(p)] += mass[k];
+      moment[static_cast<size_t>(p)] += moment[k];
+    }
+  }
+  const Vec3 up = g * Vec3::UnitZ();
+  std::vector<Eigen::Vector3d> out(body_.size(), Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < body_.size(); ++i) {
+    const auto k = static_cast<size_t>(body_[i]);
+    const Vec3& o = d.p_base[k];
+    // The side that stands above the joint, as for the postural stiffness: the subtree s or the
+    // complement c (first moments about o: M (c - o)).
+    const Vec3 ms = moment[k] - mass[k] * o;
+    const Vec3 mc = (moment[0] - moment[k]) - (mass[0] - mass[k]) * o;
+    const bool upward = ms.z() >= mc.z();
+    const Vec3 hold = upward ? Vec3(ms.cross(up)) : Vec3(-mc.cross(up));
+    out[i] = d.R_base[k].transpose() * hold;
+  }
+  return out;
 }
 
 std::vector<double> PostureActuators::postural_stiffness(const Model& model,
@@ -191,7 +231,8 @@ std::vector<double> PostureActuators::postural_stiffness(const Model& model,
   return K;
 }
 
-void PostureActuators::add_generalized_forces(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+void PostureActuators::add_generalized_forces(const Model& model, const Data& data,
+                                              const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                               const PostureState& s, Eigen::VectorXd& tau) const {
   if (s.phase == PosturePhase::Off) return;
   if (s.phase == PosturePhase::Locked) {
@@ -203,8 +244,11 @@ void PostureActuators::add_generalized_forces(const Eigen::VectorXd& q, const Ei
     }
     return;
   }
+  std::vector<Eigen::Vector3d> now;
+  if (!s.gravity.empty()) now = gravity_torques(model, data, s.g);
   for (size_t i = 0; i < body_.size(); ++i) {
-    const Eigen::Vector3d& t0 = s.torque[i];
+    const Eigen::Vector3d t0 =
+        now.empty() ? s.torque[i] : Eigen::Vector3d(s.torque[i] + (now[i] - s.gravity[i]));
     if (!s.stiffness.empty() && s.stiffness[i] > 0.0) {
       // -K phi_s tanh(|phi| / phi_s) phi / |phi|: -K phi for small phi, at most K phi_s.
       const Quat rel = quat(s.lock[i]).conjugate() * quat(q.segment<4>(qr_[i]));

@@ -182,7 +182,8 @@ Vec3 impactor_start(const ImpactorConfig& c, const body::HumanBody& human,
 Environment::Environment(const EnvironmentConfig& config, const body::HumanBody& human,
                          const Model& model, const Eigen::VectorXd& q0, int impactor_body,
                          const Vec3& h_point, const Vec3& h0, const contact::ContactLaw& skin_law,
-                         const contact::BeltMaterial& webbing)
+                         const contact::BeltMaterial& webbing,
+                         const contact::ContactLaw& chin_chest_law)
     : config_(config), nodes_(make_nodes(human)), impactor_body_(impactor_body) {
   validate(config);
   Data d(model);
@@ -346,9 +347,14 @@ Environment::Environment(const EnvironmentConfig& config, const body::HumanBody&
               anchor("anchor_lap_left", at("belt_lap_left", kHarnessLapAnchor))});
   }
 
-  if (config.internal_contact)
-    internal_ = std::make_unique<contact::InternalContact>(
-        model, nodes_, contact::default_internal_pairs(model), skin_law, q0);
+  if (config.internal_contact) {
+    const auto pairs = contact::default_internal_pairs(model);
+    std::vector<std::pair<std::string, contact::ContactLaw>> own;
+    for (const auto& [a, b] : pairs)
+      if (a.substr(0, a.find('+')) == "head" && b.substr(0, b.find('+')) == "ribcage")
+        own.emplace_back("head-ribcage", chin_chest_law);
+    internal_ = std::make_unique<contact::InternalContact>(model, nodes_, pairs, skin_law, q0, own);
+  }
 }
 
 EnvironmentState Environment::initial_state(const Data& data) const {

@@ -98,6 +98,7 @@ std::uint64_t config_key(const OccupantConfig& c) {
   f.u64((pm.enabled ? 1u : 0u) | (pm.all_joints ? 2u : 0u));
   for (double x : {pm.settle_time, pm.omega_max, pm.lock_stiffness, pm.lock_damping}) f.f64(x);
   f.u64(static_cast<std::uint64_t>(pm.settle_method));
+  f.u64(pm.follow_gravity ? 1u : 0u);
   const EnvironmentConfig& e = c.environment;
   const SeatConfig& s = e.seat;
   f.u64((s.enabled ? 1u : 0u) | (s.back ? 2u : 0u) | (s.fit ? 4u : 0u) | (s.floor ? 8u : 0u) |
@@ -112,6 +113,7 @@ std::uint64_t config_key(const OccupantConfig& c) {
   for (double x : c.resistance_scale.stiffness) f.f64(x);
   for (double x : c.resistance_scale.damping) f.f64(x);
   for (double x : c.resistance_scale.hysteresis) f.f64(x);
+  f.u64(c.in_vivo_laws ? 1u : 0u);
   f.u64(static_cast<std::uint64_t>(e.belts.system));
   for (double x :
        {e.belts.slack, e.belts.pretension, e.belts.friction, e.impactor.mass, e.impactor.velocity,
@@ -181,7 +183,36 @@ void validate(const OccupantConfig& c) {
   validate(c, *body::default_model_data());
 }
 
+std::string resistance_region_id(ResistanceRegion r) {
+  std::string s(resistance_region_name(r));
+  std::replace(s.begin(), s.end(), ' ', '_');
+  return s;
+}
+
+ResistanceScale effective_resistance_scale(const OccupantConfig& c, const body::ModelData& data) {
+  ResistanceScale s = c.resistance_scale;
+  if (!c.in_vivo_laws) return s;
+  for (const body::InVivoFactors& f : data.in_vivo) {
+    int region = -1;
+    for (int r = 0; r < kResistanceRegionCount; ++r)
+      if (resistance_region_id(static_cast<ResistanceRegion>(r)) == f.region) region = r;
+    if (region < 0) {
+      std::string ids;
+      for (int r = 0; r < kResistanceRegionCount; ++r)
+        ids += (r ? ", " : "") + resistance_region_id(static_cast<ResistanceRegion>(r));
+      throw std::invalid_argument(data.root.string() + "/joint_resistance/in_vivo.json: region '" +
+                                  f.region + "' is not one of " + ids);
+    }
+    const auto k = static_cast<size_t>(region);
+    s.stiffness[k] *= f.stiffness;
+    s.damping[k] *= f.damping;
+    if (s.hysteresis[k] < 0.0) s.hysteresis[k] = f.hysteresis;
+  }
+  return s;
+}
+
 void validate(const OccupantConfig& c, const body::ModelData& data) {
+  (void)effective_resistance_scale(c, data);  // the in-vivo factors' regions
   try {
     anthropometry::validate(c.body_size, anthropometry::limits(c.body_size.sex, data.regressions));
   } catch (const std::invalid_argument& e) {
@@ -462,7 +493,7 @@ OccupantModel::OccupantModel(const OccupantConfig& config,
     : config_(config),
       data_(data ? std::move(data) : body::default_model_data()),
       human_(build_validated(config, *data_)),
-      resistance_(human_.model, scaled_laws(human_, config_.resistance_scale)),
+      resistance_(human_.model, scaled_laws(human_, effective_resistance_scale(config_, *data_))),
       restraints_(human_.model, restraints_of(human_, *data_, config_.environment.limbs)) {
   const Model& m = human_.model;
   for (int i = 0; i < kPortCount; ++i) {
@@ -542,7 +573,8 @@ OccupantModel::OccupantModel(const OccupantConfig& config,
     impactor_ = mb.add_body(spec);
     model_ = mb.build();
     // The joint laws and restraints bound to the model that is integrated (same joints).
-    resistance_ = forces::ResistanceSet(model_, scaled_laws(human_, config_.resistance_scale));
+    resistance_ = forces::ResistanceSet(
+        model_, scaled_laws(human_, effective_resistance_scale(config_, *data_)));
     restraints_ =
         forces::RestraintSet(model_, restraints_of(human_, *data_, config_.environment.limbs));
     Eigen::VectorXd q(model_.nq);
@@ -560,8 +592,9 @@ OccupantModel::OccupantModel(const OccupantConfig& config,
   for (int b = 0; b < model_.nbodies; ++b)
     local_[static_cast<size_t>(b)] = C * d.R_base[static_cast<size_t>(b)];
   h0_ = point_position(d, pelvis_, h_pt_);
-  env_ = std::make_shared<const Environment>(env, human_, model_, q0_, impactor_, config_.h_point,
-                                             h0_, data_->skin_law, data_->webbing);
+  env_ =
+      std::make_shared<const Environment>(env, human_, model_, q0_, impactor_, config_.h_point, h0_,
+                                          data_->skin_law, data_->webbing, data_->chin_chest_law);
   thorax_ = forces::ThoraxSet(model_, data_->thorax);
   if (config_.posture_maintenance.enabled) {
     // The paper's actuated joints: every spine joint and both hips; optionally all the others.
@@ -675,9 +708,10 @@ OccupantState OccupantModel::initial_state() const {
 namespace {
 
 constexpr char kMagic[8] = {'H', 'B', 'M', 'O', 'C', 'C', 'S', 'T'};
-constexpr std::uint32_t kVersion = 5;  // 2: the environment's histories; 3: ten force ports;
+constexpr std::uint32_t kVersion = 6;  // 2: the environment's histories; 3: ten force ports;
                                        // 4: the flexible thorax (Maxwell states, hysteresis) and
-                                       // posture maintenance; 5: the ros2 Jacobian's base state
+                                       // posture maintenance; 5: the ros2 Jacobian's base state;
+                                       // 6: the posture's gravity torques (follow_gravity)
 constexpr size_t kHeader = 8 + 4 + 8;  // magic, version, payload size
 
 struct Writer {
@@ -788,6 +822,10 @@ std::vector<std::uint8_t> OccupantState::serialize() const {
   for (const auto& l : posture.lock)
     for (int i = 0; i < 4; ++i) p.f64(l[i]);
   doubles(posture.stiffness);
+  p.u64(posture.gravity.size());
+  for (const auto& t : posture.gravity)
+    for (int i = 0; i < 3; ++i) p.f64(t[i]);
+  p.f64(posture.g);
   p.u64(jacobian_base.size());
   p.b.insert(p.b.end(), jacobian_base.begin(), jacobian_base.end());
 
@@ -869,6 +907,10 @@ OccupantState OccupantState::deserialize(std::span<const std::uint8_t> bytes) {
   for (auto& l : s.posture.lock)
     for (int i = 0; i < 4; ++i) l[i] = r.f64();
   doubles(s.posture.stiffness, "posture stiffness");
+  s.posture.gravity.resize(r.count(24, "posture gravity torque"));
+  for (auto& t : s.posture.gravity)
+    for (int i = 0; i < 3; ++i) t[i] = r.f64();
+  s.posture.g = r.f64();
   s.jacobian_base.resize(r.count(1, "jacobian base"));
   for (auto& b : s.jacobian_base) b = r.byte();
   if (r.left() != 0) Reader::fail(std::to_string(r.left()) + " trailing bytes");
@@ -903,7 +945,7 @@ class OccupantOde : public OdeSystem {
         return note("joint resistance: non-finite generalized force at " +
                     body_label(m, body_of_index(m, i, false)));
     if (on(LoadGroup::Thorax)) m_.thorax().add_generalized_forces(qn, v, u, s_.thorax, tau);
-    if (on(LoadGroup::Posture)) m_.posture().add_generalized_forces(qn, v, s_.posture, tau);
+    if (on(LoadGroup::Posture)) m_.posture().add_generalized_forces(m, d, qn, v, s_.posture, tau);
     for (Eigen::Index i = 0; i < tau.size(); ++i)
       if (!std::isfinite(tau[i]))
         return note("thorax: non-finite generalized force at " +
@@ -1334,7 +1376,8 @@ void OccupantSimulation::settle() {
   settle_.steps = implicit ? es.steps : stats().steps;
   settle_.evaluations = implicit ? es.evaluations : stats().rhs_evals;
   settle_.jacobians = implicit ? es.jacobians : 0;
-  om.posture().activate(m, q, om.config().gravity, state_.posture);
+  om.posture().activate(m, q, om.config().gravity, state_.posture,
+                        om.config().posture_maintenance.follow_gravity);
   if (om.config().environment.belts.snug) {
     // The belts taken in to the settled body (BeltConfig::snug): each segment at most as long as
     // the fit at the settled geometry makes it (forward_kinematics at q above).
@@ -1536,7 +1579,8 @@ void OccupantSimulation::check_state(const OccupantState& s, const std::string& 
     throw std::invalid_argument(pre + "thorax history does not match");
   const auto np = static_cast<size_t>(model_->posture().size());
   if (s.posture.phase != forces::PosturePhase::Off &&
-      (s.posture.torque.size() != np || s.posture.lock.size() != np))
+      (s.posture.torque.size() != np || s.posture.lock.size() != np ||
+       (!s.posture.gravity.empty() && s.posture.gravity.size() != np)))
     throw std::invalid_argument(pre + "posture maintenance state does not match");
   if ((s.posture.phase == forces::PosturePhase::Off) != (np == 0))
     throw std::invalid_argument(pre + "posture maintenance phase does not match the model");

@@ -52,6 +52,7 @@ struct Parameters {
   std::string posture_maintenance;  // "off", "spine_hips" (the paper's), "all"
   double posture_maintenance_settle = 0.0;        // s, the settling before t = 0
   std::string posture_maintenance_settle_method;  // "implicit" (default), "integrator"
+  std::string posture_maintenance_follow;         // "gravity" (default), "none"
   // The environment (sim::EnvironmentConfig; lengths m, J211 sled frame; angles rad).
   std::string seat;                               // "none", "rigid" (cushion + back), "cushion"
   std::string seat_placement;                     // "fit", "given"
@@ -69,6 +70,7 @@ struct Parameters {
   double belts_friction = 0.0;                    // 1
   std::string belts_slip;                         // "on", "off"
   std::string belts_snug;                         // "on", "off"
+  std::string resistance_laws;                    // "in_vivo", "in_vitro"
   std::string impactor;                           // "none", "hub"
   double impactor_mass = 0.0;                     // kg
   double impactor_velocity = 0.0;                 // m/s

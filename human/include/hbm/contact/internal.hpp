@@ -26,7 +26,8 @@
 //
 // FORCES. As penalty.hpp, on A's node (area, law, damping, friction against B's material point
 // under the node); the reaction acts on B at the same point (Newton's third law in its strong
-// form: no net force or moment on the pair).
+// form: no net force or moment on the pair). The law is the skin's unless the pair has its own
+// (the chin on the chest: contact/chin_chest.json, a softer, more dissipative soft-tissue law).
 #pragma once
 
 #include <string>
@@ -60,6 +61,7 @@ struct InternalPair {
   std::vector<Vec3> local_a;  // m, those nodes in A's body frame at the reference configuration
                               // (a prefilter: a node whose A-fixed position lies outside B's box
                               // grown by the sweep margin is not evaluated)
+  int law = 0;                // index of its law in InternalContact::laws() (0: the default)
 };
 
 /// Largest penetration per node of each pair (for the unloading curve).
@@ -87,11 +89,15 @@ class InternalContact {
   /// against every body of the other; a body that carries the hull in several pairs must be
   /// given with the same group each time.
   /// `q0`: the reference configuration, to leave out the nodes inside the other hull at start.
+  /// `law`: every pair's law, unless `pair_laws` names the pair ("head-ribcage") with its own;
+  /// a name that is no pair's throws std::invalid_argument naming it.
   InternalContact(const Model& model, const NodeSet& nodes,
                   const std::vector<std::pair<std::string, std::string>>& pairs, ContactLaw law,
-                  const Eigen::VectorXd& q0);
+                  const Eigen::VectorXd& q0,
+                  const std::vector<std::pair<std::string, ContactLaw>>& pair_laws = {});
 
   const std::vector<InternalPair>& pairs() const { return pairs_; }
+  const std::vector<ContactLaw>& laws() const { return laws_; }    // [0]: the default law
   const std::vector<ConvexHull>& hulls() const { return hulls_; }  // per body (empty: none)
   InternalState initial_state() const;
 
@@ -103,7 +109,7 @@ class InternalContact {
   const NodeSet* nodes_;
   std::vector<InternalPair> pairs_;
   std::vector<ConvexHull> hulls_;  // indexed by body
-  ContactLaw law_;
+  std::vector<ContactLaw> laws_;   // [0]: the default law, then the pairs' own (InternalPair::law)
 };
 
 /// The default pairs of the human model: head-ribcage (chin on chest), upper arms and forearms

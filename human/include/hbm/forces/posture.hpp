@@ -52,6 +52,19 @@
 //   adds little in a crash: at most K_i phi_s, about 20 N m at the lowest lumbar joint and 1 to
 //   3 N m in the neck (50M).
 //
+// HELD TORQUES THAT FOLLOW GRAVITY (issue 22; PostureMaintenanceConfig::follow_gravity). The
+// locks' torques hold the settled posture against gravity and the seat; when the posture changes
+// the muscles' task changes with it. With follow_gravity the held torque of actuated joint i is
+//   tau_0,i(q) = tau_s,i + (G_i(q) - G_i(q_s))
+// tau_s the locks' torque at the settled configuration q_s, G_i(q) the torque that holds the
+// load of joint i against gravity at q (child body frame): for a joint whose load is its subtree
+// (the spine: what stands above it), G = R^T ((c_s - o) x M_s g e_z); for one whose load is the
+// complement (a hip: the pelvis and trunk over the thigh), G = -R^T ((c_c - o) x M_c g e_z); o
+// the joint's centre, c and M the load's centre of mass and mass, e_z the model's up, R the child
+// body's orientation (the side as for the postural stiffness below). The seat's support is in
+// tau_s (it held the settled body); its change with the posture is not followed. Gravity only,
+// not the sled's acceleration: the muscles hold the posture, they do not brace the crash.
+//
 // LOCKED JOINTS (the static simulation, before t = 0). While settling, each actuated joint is held
 // at its initial rotation by a stiff spring-damper on its rotation vector,
 //   tau = -K phi - D omega,  phi = rotation vector of the body relative to its initial rotation
@@ -70,6 +83,7 @@
 
 #include <Eigen/Core>
 
+#include "hbm/multibody/data.hpp"
 #include "hbm/multibody/model.hpp"
 
 namespace hbm::forces {
@@ -94,11 +108,15 @@ enum class PosturePhase : std::uint8_t {
 /// The actuators' part of the simulation state.
 struct PostureState {
   PosturePhase phase = PosturePhase::Off;
-  std::vector<Eigen::Vector3d> torque;  // N m, tau_0 per actuated joint (body frame of the joint's
-                                        // child), PostureActuators order
-  std::vector<Eigen::Vector4d> lock;    // unit quaternions (w, x, y, z): the locked rotations;
-                                        // Active: the held posture (the settled rotations)
-  std::vector<double> stiffness;        // N m/rad, Active: the postural stiffness per joint
+  std::vector<Eigen::Vector3d> torque;   // N m, tau_0 per actuated joint (body frame of the joint's
+                                         // child), PostureActuators order
+  std::vector<Eigen::Vector4d> lock;     // unit quaternions (w, x, y, z): the locked rotations;
+                                         // Active: the held posture (the settled rotations)
+  std::vector<double> stiffness;         // N m/rad, Active: the postural stiffness per joint
+  std::vector<Eigen::Vector3d> gravity;  // N m, Active with follow_gravity: G_i(q_s), the gravity
+                                         // torques at the held posture (child body frame); empty:
+                                         // the held torques stay tau_s
+  double g = 0.0;                        // m/s^2, the gravity the held torques follow
   bool operator==(const PostureState&) const = default;
 };
 
@@ -126,16 +144,24 @@ class PostureActuators {
 
   /// The state at t = 0 before settling: phase Locked at the configuration q (nq), zero torques.
   PostureState locked_state(const Eigen::VectorXd& q) const;
-  /// Adds the actuators' (Active) or the locks' (Locked) generalized forces to tau (nv).
-  void add_generalized_forces(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                              const PostureState& s, Eigen::VectorXd& tau) const;
+  /// Adds the actuators' (Active) or the locks' (Locked) generalized forces to tau (nv). With
+  /// s.gravity set (follow_gravity) `data` must hold forward_kinematics at q.
+  void add_generalized_forces(const Model& model, const Data& data, const Eigen::VectorXd& q,
+                              const Eigen::VectorXd& v, const PostureState& s,
+                              Eigen::VectorXd& tau) const;
   /// The locks' torques at (q, v) (Locked phase): the actuators' tau_0 once at rest.
   std::vector<Eigen::Vector3d> lock_torques(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                             const PostureState& s) const;
   /// Switches a Locked state to Active at the configuration q (at rest): tau_0 = the locks'
   /// torques, the held posture = q's rotations, the postural stiffness from the model's masses at
   /// q under gravity g (m/s^2) along the model's -z (see the header comment).
-  void activate(const Model& model, const Eigen::VectorXd& q, double g, PostureState& s) const;
+  /// With follow_gravity the held torques follow the gravity torques (see the header comment).
+  void activate(const Model& model, const Eigen::VectorXd& q, double g, PostureState& s,
+                bool follow_gravity = false) const;
+  /// G_i (N m, child body frame) per actuated joint at data's configuration (after
+  /// forward_kinematics) under gravity g along the model's -z: see the header comment.
+  std::vector<Eigen::Vector3d> gravity_torques(const Model& model, const Data& data,
+                                               double g) const;
   /// The postural stiffness K_i (N m/rad) per actuated joint at the configuration q under gravity
   /// g (m/s^2, along the model's -z); see the header comment.
   std::vector<double> postural_stiffness(const Model& model, const Eigen::VectorXd& q,

@@ -199,10 +199,12 @@ class Environment {
   /// `human`: the body; `model`: its multibody model, possibly with the impactor appended
   /// (impactor_body >= 0); `q0` the initial configuration of `model`; `h_point`: the H-point in
   /// the sled frame (m, J211); `h0`: in the model frame. `skin_law`, `webbing`: the default
-  /// characteristics (model data).
+  /// characteristics (model data); `chin_chest_law`: the law of the body-part contact
+  /// head-ribcage (the chin on the chest).
   Environment(const EnvironmentConfig& config, const body::HumanBody& human, const Model& model,
               const Eigen::VectorXd& q0, int impactor_body, const Vec3& h_point, const Vec3& h0,
-              const contact::ContactLaw& skin_law, const contact::BeltMaterial& webbing);
+              const contact::ContactLaw& skin_law, const contact::BeltMaterial& webbing,
+              const contact::ContactLaw& chin_chest_law);
   Environment(const Environment&) = delete;
   Environment& operator=(const Environment&) = delete;
 

@@ -150,6 +150,8 @@ struct PostureMaintenanceConfig {
   double lock_stiffness = 300.0;  // N m/rad, the locks while settling, > 0
   double lock_damping = 3.0;      // N m s/rad, >= 0
   SettleMethod settle_method = SettleMethod::Implicit;
+  bool follow_gravity = true;  // the held torques follow gravity on the current posture
+                               // (forces/posture.hpp); false: constant, the settled torques
   bool operator==(const PostureMaintenanceConfig&) const = default;
 };
 
@@ -205,6 +207,9 @@ struct OccupantConfig {
   PostureMaintenanceConfig posture_maintenance;
   EnvironmentConfig environment;     // seat, belts, impactor, body-part contact (environment.hpp)
   ResistanceScale resistance_scale;  // the joint laws scaled by region (1: as shipped)
+  bool in_vivo_laws = true;  // the spine's laws with the lumped in-vivo factors of the model data
+                             // (body::ModelData::in_vivo, joint_resistance/in_vivo.json: muscles
+                             // included, as the paper's laws); false: the in-vitro laws alone
 
   /// The default integrator (issue 23): ros2, the linearly implicit Rosenbrock W-method of order
   /// 2 (hbm/sim/implicit.hpp, Ros2) with a forward-difference Jacobian kept over many steps,
@@ -231,8 +236,19 @@ struct OccupantConfig {
 /// max_num_steps <= 0, a posture angle not finite or |rotation| >= pi, a posture joint named
 /// twice or empty. Joint names are checked against the model by OccupantModel.
 void validate(const OccupantConfig& config);
-/// The same, the body size checked against the limits of `data`'s regressions.
+/// The same, the body size checked against the limits of `data`'s regressions (and the regions
+/// of its in-vivo factors against the ResistanceRegion ids).
 void validate(const OccupantConfig& config, const body::ModelData& data);
+
+/// The id of a region: resistance_region_name with '_' for ' ' ("cervical_rotation").
+std::string resistance_region_id(ResistanceRegion r);
+
+/// The factors the occupant applies to its joint laws: the user's `config.resistance_scale`
+/// times, if config.in_vivo_laws, the data's in-vivo factors (stiffness and damping multiply; the
+/// user's hysteresis, where >= 0, overrides the in-vivo one). Throws std::invalid_argument
+/// naming the region for an in-vivo factor of an unknown region.
+ResistanceScale effective_resistance_scale(const OccupantConfig& config,
+                                           const body::ModelData& data);
 
 /// The force ports, in this order (the FMU's port.<name>.* variables).
 enum class Port : std::uint8_t {
