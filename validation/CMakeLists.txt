@@ -126,6 +126,17 @@ if(Python3_Interpreter_FOUND)
             ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl_erk/channels.csv --hbm $<TARGET_FILE:hbm> --check)
   set_tests_properties(nbdl_default_integrator_accuracy PROPERTIES LABELS "cli;loadcase"
     FIXTURES_REQUIRED "nbdl_erk_out;nbdl_default_out")
+  # The shipped in-vivo factors are what the recorded identification found: written again from
+  # validation/identification/result.json they equal human/data/joint_resistance/in_vivo.json
+  # byte for byte (no hand edits; issue 22).
+  add_test(NAME in_vivo_factors_are_the_identification_result
+    COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE}
+            -DSCRIPT=${PROJECT_SOURCE_DIR}/validation/tools/identify.py
+            -DRESULT=${PROJECT_SOURCE_DIR}/validation/identification/result.json
+            -DSHIPPED=${PROJECT_SOURCE_DIR}/human/data/joint_resistance/in_vivo.json
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/in_vivo_from_result.json
+            -P ${PROJECT_SOURCE_DIR}/tests/fixtures/validate/check_in_vivo.cmake)
+  set_tests_properties(in_vivo_factors_are_the_identification_result PROPERTIES LABELS "cli")
 endif()
 # The NBDL harness computed by the master on the force ports ("belts": "none" and a belts
 # coupling, 0.1 ms communication step): runs to the end with every output finite
