@@ -99,6 +99,26 @@ Quat quat(const Eigen::Vector4d& v) {
   return Quat(v[0], v[1], v[2], v[3]).normalized();
 }
 
+// Each body's subtree mass (kg) and first moment (kg m, base coordinates: sum of m c) at data's
+// configuration (after forward_kinematics); the root's are the whole body's.
+void subtree_moments(const Model& model, const Data& d, std::vector<double>& mass,
+                     std::vector<Vec3>& moment) {
+  const auto nb = static_cast<size_t>(model.nbodies);
+  mass.assign(nb, 0.0);
+  moment.assign(nb, Vec3::Zero());
+  for (int b = model.nbodies - 1; b >= 0; --b) {
+    const auto k = static_cast<size_t>(b);
+    const Inertia& I = model.inertia[k];
+    mass[k] += I.m;
+    moment[k] += I.m * (d.p_base[k] + d.R_base[k] * I.com());
+    const int p = model.parent[k];
+    if (p >= 0) {
+      mass[static_cast<size_t>(p)] += mass[k];
+      moment[static_cast<size_t>(p)] += moment[k];
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> PostureActuators::lock_torques(const Eigen::VectorXd& q,
@@ -133,20 +153,9 @@ void PostureActuators::activate(const Model& model, const Eigen::VectorXd& q, do
 
 std::vector<Eigen::Vector3d> PostureActuators::gravity_torques(const Model& model, const Data& d,
                                                                double g) const {
-  const auto nb = static_cast<size_t>(model.nbodies);
-  std::vector<double> mass(nb, 0.0);
-  std::vector<Vec3> moment(nb, Vec3::Zero());  // kg m, base coordinates
-  for (int b = model.nbodies - 1; b >= 0; --b) {
-    const auto k = static_cast<size_t>(b);
-    const Inertia& I = model.inertia[k];
-    mass[k] += I.m;
-    moment[k] += I.m * (d.p_base[k] + d.R_base[k] * I.com());
-    const int p = model.parent[k];
-    if (p >= 0) {
-      mass[static_cast<size_t>(p)] += mass[k];
-      moment[static_cast<size_t>(p)] += moment[k];
-    }
-  }
+  std::vector<double> mass;
+  std::vector<Vec3> moment;  // kg m, base coordinates
+  subtree_moments(model, d, mass, moment);
   const Vec3 up = g * Vec3::UnitZ();
   std::vector<Eigen::Vector3d> out(body_.size(), Eigen::Vector3d::Zero());
   for (size_t i = 0; i < body_.size(); ++i) {
@@ -168,20 +177,9 @@ std::vector<double> PostureActuators::postural_stiffness(const Model& model,
   // Subtree masses and first moments (base coordinates) at q, and the whole body's.
   Data d(model);
   forward_kinematics(model, d, q);
-  const auto nb = static_cast<size_t>(model.nbodies);
-  std::vector<double> mass(nb, 0.0);
-  std::vector<Vec3> moment(nb, Vec3::Zero());  // kg m
-  for (int b = model.nbodies - 1; b >= 0; --b) {
-    const auto k = static_cast<size_t>(b);
-    const Inertia& I = model.inertia[k];
-    mass[k] += I.m;
-    moment[k] += I.m * (d.p_base[k] + d.R_base[k] * I.com());
-    const int p = model.parent[k];
-    if (p >= 0) {
-      mass[static_cast<size_t>(p)] += mass[k];
-      moment[static_cast<size_t>(p)] += moment[k];
-    }
-  }
+  std::vector<double> mass;
+  std::vector<Vec3> moment;  // kg m
+  subtree_moments(model, d, mass, moment);
   // G_u = g max(0, M_s h_s, M_c h_c): the gravitational destabilising stiffness of actuated joint
   // u, from the side of the joint that stands above it: the subtree s (the spine's joints carry
   // what is above them) or its complement c, the rest of the body (a hip carries the pelvis and
