@@ -137,6 +137,13 @@ if(Python3_Interpreter_FOUND)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/in_vivo_from_result.json
             -P ${PROJECT_SOURCE_DIR}/tests/fixtures/validate/check_in_vivo.cmake)
   set_tests_properties(in_vivo_factors_are_the_identification_result PROPERTIES LABELS "cli")
+  # The NBDL channels' consistency check runs on the shipped data and the default run.
+  add_test(NAME nbdl_consistency_check
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/nbdl_consistency.py
+            --model ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl/channels.csv --step 50)
+  set_tests_properties(nbdl_consistency_check PROPERTIES LABELS "cli;loadcase"
+    FIXTURES_REQUIRED nbdl_default_out
+    PASS_REGULAR_EXPRESSION "range \\(mm\\): pid_1635 .* mean .*; model -?[0-9]+ to [0-9]+")
 endif()
 # The NBDL harness computed by the master on the force ports ("belts": "none" and a belts
 # coupling, 0.1 ms communication step): runs to the end with every output finite
