@@ -137,6 +137,14 @@ if(Python3_Interpreter_FOUND)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/in_vivo_from_result.json
             -P ${PROJECT_SOURCE_DIR}/tests/fixtures/validate/check_in_vivo.cmake)
   set_tests_properties(in_vivo_factors_are_the_identification_result PROPERTIES LABELS "cli")
+  # The seated starts shipped in resources/seated_starts are what this build settles for the
+  # validation cases' set-ups, byte for byte (issue 23; re-record with
+  # validation/tools/seated_starts.py --out human/data/seated_starts).
+  add_test(NAME seated_starts_are_current
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/seated_starts.py
+            --check ${PROJECT_SOURCE_DIR}/human/data/seated_starts --hbm $<TARGET_FILE:hbm>
+            --fmu ${PROJECT_BINARY_DIR}/HumanBody.fmu)
+  set_tests_properties(seated_starts_are_current PROPERTIES LABELS "cli;loadcase")
   # The NBDL channels' consistency check runs on the shipped data and the default run.
   add_test(NAME nbdl_consistency_check
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/nbdl_consistency.py

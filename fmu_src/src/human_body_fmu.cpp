@@ -71,7 +71,17 @@ const char* to_string(State s) {
   return "?";
 }
 
-enum Category : int { kWarning, kDiscard, kError, kFatal, kCalls, kInitial, kAll, kCategoryCount };
+enum Category : int {
+  kWarning,
+  kDiscard,
+  kError,
+  kFatal,
+  kCalls,
+  kInitial,
+  kStatistics,
+  kAll,
+  kCategoryCount
+};
 static_assert(std::size(hbm::fmu::kLogCategories) == kCategoryCount);
 
 // Shortest round-trip decimal text ("0.3", "nan", "-inf").
@@ -174,11 +184,15 @@ std::string initial_state_text(const hbm::sim::OccupantSimulation& sim) {
   o.precision(2);
   o << "initial state: settled " << r.time << " s with the actuated joints locked ("
     << hbm::sim::settle_method_name(sim.model().config().posture_maintenance.settle_method)
-    << (r.cached ? ", from the cache of seated starts" : "") << ": " << r.steps << " steps, "
-    << r.evaluations << " evaluations, " << r.jacobians << " Jacobians); H-point moved "
-    << 1e3 * r.h_point_move.norm() << " mm (J211 x " << 1e3 * r.h_point_move.x() << ", z "
-    << 1e3 * r.h_point_move.z() << "); fastest body at the end " << r.fastest << ", "
-    << 1e3 * r.final_speed << " mm/s; held torques (N m, the joint's child body frame: x forward, "
+    << (!r.file.empty() ? ", from the stored seated start " + r.file
+        : r.cached      ? std::string(", from the cache of seated starts")
+                        : std::string())
+    << ": " << r.steps << " steps, " << r.evaluations << " evaluations, " << r.jacobians
+    << " Jacobians" << (r.written.empty() ? std::string() : "; written to " + r.written)
+    << "); H-point moved " << 1e3 * r.h_point_move.norm() << " mm (J211 x "
+    << 1e3 * r.h_point_move.x() << ", z " << 1e3 * r.h_point_move.z()
+    << "); fastest body at the end " << r.fastest << ", " << 1e3 * r.final_speed
+    << " mm/s; held torques (N m, the joint's child body frame: x forward, "
     << "y left, z up in the reference posture) and postural stiffness (N m/rad):";
   for (int i = 0; i < act.size(); ++i) {
     const auto k = static_cast<size_t>(i);
@@ -459,8 +473,25 @@ bool ensure_simulation(Instance& c, const char* fn) {
     }
     c.model_params = p;
   }
-  c.sim = std::make_unique<hbm::sim::OccupantSimulation>(c.model);
+  hbm::sim::SeatedStartOptions start;
+  if (p.seated_start_reuse != "on" && p.seated_start_reuse != "off") {
+    fail(c, fn,
+         "parameter seated_start.reuse = '" + p.seated_start_reuse +
+             "' refused: not one of on, off");
+    return false;
+  }
+  start.reuse = p.seated_start_reuse == "on";
+  if (!p.seated_start_store.empty()) {
+    start.read.push_back(p.seated_start_store);
+    start.write = p.seated_start_store;
+  }
+  c.sim = std::make_unique<hbm::sim::OccupantSimulation>(c.model, start);
   if (c.model->posture().size() > 0) log(c, fmi2OK, kInitial, initial_state_text(*c.sim));
+  if (!c.sim->settle_report().store_note.empty()) {
+    c.warned = true;
+    log(c, fmi2Warning, kWarning,
+        std::string(fn) + ": seated starts: " + c.sim->settle_report().store_note);
+  }
   c.criteria.reset();
   if (c.start_time != 0.0) {
     hbm::sim::OccupantState s = c.sim->state();
@@ -684,7 +715,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->resources = resources;
     c->initial_log[kWarning] = c->initial_log[kDiscard] = true;
     c->initial_log[kError] = c->initial_log[kFatal] = true;
-    c->initial_log[kInitial] = true;
+    c->initial_log[kInitial] = c->initial_log[kStatistics] = true;
     c->initial_log[kCalls] = loggingOn != fmi2False;
     c->log = c->initial_log;
     log_call(*c, "fmi2Instantiate: resources '" + c->resources.string() + "'");
@@ -781,6 +812,16 @@ fmi2Status fmi2Terminate(fmi2Component comp) {
   return guarded(comp, fn, [&](Instance& c) {
     if (!allowed(c, fn, {State::StepComplete, State::StepFailed})) return fmi2Error;
     log_call(c, fn);
+    if (c.sim && enabled(c, kStatistics) && c.sim->stats().steps > 0) {
+      const auto st = c.sim->stats();
+      log(c, fmi2OK, kStatistics,
+          "time integration (" +
+              std::string(hbm::sim::method_name(c.sim->model().config().integrator.method)) +
+              ") of this simulation, now at t = " + num(c.sim->state().time) +
+              " s: " + std::to_string(st.steps) + " steps, " + std::to_string(st.failed_steps) +
+              " rejected, " + std::to_string(st.rhs_evals) +
+              " evaluations of the equations of motion (Jacobians included)");
+    }
     c.state = State::Terminated;
     return fmi2OK;
   });

@@ -66,6 +66,8 @@ Parameters default_parameters() {
                                                              : "spine_hips";
   p.posture_maintenance_settle = c.posture_maintenance.settle_time;
   p.posture_maintenance_follow = c.posture_maintenance.follow_gravity ? "gravity" : "none";
+  p.seated_start_reuse = "on";
+  p.seated_start_store = "";
   p.posture_maintenance_settle_method =
       std::string(sim::settle_method_name(c.posture_maintenance.settle_method));
   const sim::EnvironmentConfig& e = c.environment;
@@ -359,6 +361,17 @@ Table build_table() {
                      "default: the torque that holds each joint's load against gravity at the "
                      "current posture, less that at the settled one, is added to the settled "
                      "torque) or none (the settled torques, constant)");
+  b.string_parameter("seated_start.reuse", &Parameters::seated_start_reuse,
+                     "SeatedStartOptions.reuse",
+                     "With posture maintenance, whether a seated start of the same body and "
+                     "set-up is reused: on (the default: from this process's cache, from "
+                     "seated_start.store, or from the starts shipped in resources/seated_starts "
+                     "for the validation cases' set-ups; without work) or off (settled afresh)");
+  b.string_parameter("seated_start.store", &Parameters::seated_start_store,
+                     "SeatedStartOptions.read",
+                     "A directory of seated starts (one file per body and set-up): looked in "
+                     "before settling, and a start settled here is written to it; empty (the "
+                     "default): none");
   // Environment.
   const std::string env = "OccupantConfig.environment.";
   b.string_parameter("seat", &Parameters::seat, env + "seat",

@@ -13,9 +13,14 @@
 //                            acceleration (the wall time per simulated ms: real time is 1 ms).
 //   BM_Initialize_50M_Posture/cold  fmi2Instantiate to fmi2ExitInitializationMode of the 50M in
 //                            the NBDL set-up (rigid seat, harness, body-part contact, posture
-//                            maintenance spine_hips): the model built and the seated start found.
-//                            One iteration, the first of the process with these parameters
-//                            (run it alone or first: --benchmark_filter=Initialize).
+//                            maintenance spine_hips): the model built and the seated start read
+//                            from the FMU's resources/seated_starts, as a new process (`hbm run`)
+//                            starts the shipped NBDL case. One iteration, the first of the
+//                            process with these parameters (run it alone or first:
+//                            --benchmark_filter=Initialize).
+//   BM_Initialize_50M_Posture/settle  the same with seated_start.reuse off: the model from the
+//                            process's cache, the seated start settled afresh (what a set-up
+//                            with no stored start costs beyond the model's construction).
 //   BM_Initialize_50M_Posture/cached  the same again: the process's caches of model data, models
 //                            and seated starts (hbm/sim/occupant.hpp) serve it.
 //   BM_NBDL_0p3s             validation/cases/nbdl_15g_frontal.json through the master as
@@ -83,9 +88,10 @@ void BM_FmuDoStep1ms(benchmark::State& st) {
 BENCHMARK(BM_FmuDoStep1ms)->Unit(benchmark::kMillisecond)->Iterations(50)->UseRealTime();
 
 // The NBDL set-up's parameters (validation/cases/nbdl_15g_frontal.json without the pulse).
-void initialize_nbdl_setup() {
+void initialize_nbdl_setup(bool reuse) {
   hbm::master::Instance in(fmu(), "bench");
   in.setup_experiment(0.0);
+  in.set("seated_start.reuse", std::string(reuse ? "on" : "off"));
   in.set("seat", std::string("rigid"));
   in.set("belts", std::string("nbdl_harness"));
   in.set("contact.internal", std::string("on"));
@@ -96,15 +102,20 @@ void initialize_nbdl_setup() {
   in.exit_initialization_mode();
 }
 
-void BM_Initialize_50M_Posture(benchmark::State& st) {
-  for (auto _ : st) initialize_nbdl_setup();
+void BM_Initialize_50M_Posture(benchmark::State& st, bool reuse) {
+  for (auto _ : st) initialize_nbdl_setup(reuse);
 }
-BENCHMARK(BM_Initialize_50M_Posture)
+BENCHMARK_CAPTURE(BM_Initialize_50M_Posture, cold, true)
     ->Name("BM_Initialize_50M_Posture/cold")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
-BENCHMARK(BM_Initialize_50M_Posture)
+BENCHMARK_CAPTURE(BM_Initialize_50M_Posture, settle, false)
+    ->Name("BM_Initialize_50M_Posture/settle")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Initialize_50M_Posture, cached, true)
     ->Name("BM_Initialize_50M_Posture/cached")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5)

@@ -70,8 +70,9 @@ TEST(FmuHumanBody, ModelDescriptionFromTheTable) {
   // 151 of the body (10 force ports x 9), 22 parameters and 15 outputs of the environment
   // (seat, head restraint, belts, impactor), 7 of the flexible thorax (chest deflections, rate,
   // VC), 4 of the posture (torso angle, posture maintenance, its settling time and method), 12
-  // femur section loads (force and moment x, y, z, left and right), 7 running injury criteria.
-  EXPECT_EQ(md.variables.size(), 351u);
+  // femur section loads (force and moment x, y, z, left and right), 7 running injury criteria,
+  // 2 of the seated start's reuse and store.
+  EXPECT_EQ(md.variables.size(), 353u);
   const auto& cs = fmu().co_simulation();
   EXPECT_EQ(cs.model_identifier, "HumanBody");
   EXPECT_TRUE(cs.can_handle_variable_communication_step_size);
@@ -130,7 +131,12 @@ TEST(FmuHumanBody, LegalSequenceThroughTheMaster) {
     }
   }
   in.terminate();
-  EXPECT_TRUE(messages.empty()) << messages.front().message;
+  // No message but the time integration's work at fmi2Terminate (logStatistics).
+  ASSERT_EQ(messages.size(), 1u) << messages.front().message;
+  EXPECT_EQ(messages.front().category, "logStatistics");
+  EXPECT_EQ(messages.front().status, fmi2OK);
+  EXPECT_NE(messages.front().message.find("time integration (ros2)"), std::string::npos)
+      << messages.front().message;
 }
 
 TEST(FmuHumanBody, CustomSizeIgnoredUnderAPresetWithAWarning) {
@@ -333,7 +339,8 @@ TEST(FmuHumanBody, PostureAndIntegratorMethodParameters) {
   for (const Case& k :
        {Case{"posture", "C0C1=0,0.2", "parameter posture = 'C0C1=0,0.2' refused"},
         Case{"posture", "no_joint=0,0.1,0", "OccupantConfig.posture[0].joint = 'no_joint'"},
-        Case{"integrator.method", "euler", "parameter integrator.method = 'euler' refused"}}) {
+        Case{"integrator.method", "euler", "parameter integrator.method = 'euler' refused"},
+        Case{"seated_start.reuse", "maybe", "parameter seated_start.reuse = 'maybe' refused"}}) {
     Raw r;
     ASSERT_EQ(set_string(r, k.name, k.value), fmi2OK);
     ASSERT_EQ(r.f.EnterInitializationMode(r.c), fmi2OK);

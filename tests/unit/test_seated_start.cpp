@@ -2,9 +2,12 @@
 // cache of seated starts, and the stiffness audit (label "loadcase": whole-body settlings).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "hbm/multibody/algorithms.hpp"
@@ -99,6 +102,90 @@ TEST(SeatedStart, TheCacheGivesTheSettledStateBitForBit) {
   sim::OccupantSimulation f(std::make_shared<const sim::OccupantModel>(c3));
   EXPECT_FALSE(f.settle_report().cached);
   EXPECT_NE(f.state().y, a.state().y);
+}
+
+TEST(SeatedStart, AStoreGivesTheSettledStateBitForBitAndPassesOverABadFile) {
+  sim::OccupantConfig c = nbdl_seat();
+  c.posture_maintenance.settle_time = 0.2;
+  c.gravity = 9.79;  // a key no other test of this process uses, and no shipped start has
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hbm_store_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  sim::clear_seated_start_cache();
+  sim::SeatedStartOptions write;
+  write.write = dir;
+  sim::OccupantSimulation a(std::make_shared<const sim::OccupantModel>(c), write);
+  EXPECT_FALSE(a.settle_report().cached);
+  EXPECT_TRUE(a.settle_report().store_note.empty()) << a.settle_report().store_note;
+  const std::filesystem::path file = dir / sim::seated_start_file_name(a.seated_start_key());
+  ASSERT_TRUE(std::filesystem::is_regular_file(file));
+  // Another process (here: the cache emptied) reads it: the same bits, no settling.
+  sim::clear_seated_start_cache();
+  sim::SeatedStartOptions read;
+  read.read.push_back(dir);
+  sim::OccupantSimulation b(std::make_shared<const sim::OccupantModel>(c), read);
+  EXPECT_TRUE(b.settle_report().cached);
+  EXPECT_EQ(b.settle_report().file, file.string());
+  EXPECT_EQ(a.state(), b.state());
+  EXPECT_EQ(a.settle_report().evaluations, b.settle_report().evaluations);
+  EXPECT_EQ(a.settle_report().fastest, b.settle_report().fastest);
+  // reuse off settles afresh, whatever is stored: the same bits again.
+  sim::SeatedStartOptions fresh = read;
+  fresh.reuse = false;
+  sim::OccupantSimulation e(std::make_shared<const sim::OccupantModel>(c), fresh);
+  EXPECT_FALSE(e.settle_report().cached);
+  EXPECT_EQ(a.state(), e.state());
+  // A corrupted file (one byte of a value changed, the checksum no longer fits) is passed over,
+  // with the reason; the simulation settles instead.
+  std::vector<char> bytes;
+  {
+    std::ifstream in(file, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(bytes.size(), 200u);
+  bytes[100] = static_cast<char>(bytes[100] ^ 0x40);
+  {
+    std::ofstream out(file, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  sim::clear_seated_start_cache();
+  sim::OccupantSimulation d(std::make_shared<const sim::OccupantModel>(c), read);
+  EXPECT_FALSE(d.settle_report().cached);
+  EXPECT_NE(d.settle_report().store_note.find("checksum"), std::string::npos)
+      << d.settle_report().store_note;
+  EXPECT_EQ(a.state(), d.state());
+  // A start stored under another set-up's name is refused by its key.
+  sim::OccupantConfig c2 = c;
+  c2.environment.belts.pretension = 25.0;
+  const auto m2 = std::make_shared<const sim::OccupantModel>(c2);
+  sim::SeatedStartOptions w2;
+  w2.write = dir / "other";
+  sim::OccupantSimulation f(m2, w2);
+  std::filesystem::copy_file(dir / "other" / sim::seated_start_file_name(f.seated_start_key()),
+                             file, std::filesystem::copy_options::overwrite_existing);
+  sim::clear_seated_start_cache();
+  sim::OccupantSimulation g(std::make_shared<const sim::OccupantModel>(c), read);
+  EXPECT_FALSE(g.settle_report().cached);
+  EXPECT_NE(g.settle_report().store_note.find("key"), std::string::npos)
+      << g.settle_report().store_note;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SeatedStart, TheModelDataFingerprintLeavesTheStoreOut) {
+  // The shipped starts are keyed by the fingerprint of the data they sit in: adding one must not
+  // change it.
+  const auto& data = body::default_model_data();
+  const std::filesystem::path copy =
+      std::filesystem::temp_directory_path() / ("hbm_data_copy_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(copy);
+  std::filesystem::copy(data->root, copy, std::filesystem::copy_options::recursive);
+  const std::uint64_t before = body::load_model_data(copy)->fingerprint;
+  std::filesystem::create_directories(copy / "seated_starts");
+  { std::ofstream(copy / "seated_starts" / "0000000000000000.hbmseat") << "x"; }
+  EXPECT_EQ(body::load_model_data(copy)->fingerprint, before);
+  { std::ofstream(copy / "README.md", std::ios::app) << " "; }
+  EXPECT_NE(body::load_model_data(copy)->fingerprint, before);
+  std::filesystem::remove_all(copy);
 }
 
 TEST(SeatedStart, StiffnessAuditNamesTheStiffestModes) {

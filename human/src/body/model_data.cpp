@@ -88,8 +88,16 @@ namespace {
 // root: its path relative to root, its size and its bytes, in sorted path order.
 std::uint64_t directory_fingerprint(const std::filesystem::path& root) {
   std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files.push_back(std::filesystem::relative(e.path(), root));
+  // seated_starts/ is left out: it holds results computed from the rest (seated-start stores,
+  // hbm/sim/occupant.hpp), keyed by this fingerprint.
+  for (auto it = std::filesystem::recursive_directory_iterator(root);
+       it != std::filesystem::recursive_directory_iterator(); ++it) {
+    if (it.depth() == 0 && it->is_directory() && it->path().filename() == "seated_starts") {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_regular_file()) files.push_back(std::filesystem::relative(it->path(), root));
+  }
   std::sort(files.begin(), files.end());
   std::uint64_t h = 14695981039346656037ull;
   const auto mix = [&h](const char* p, size_t n) {

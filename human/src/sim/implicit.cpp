@@ -181,9 +181,12 @@ bool Ros2::step(double t, double h, const MechanicalState& x, MechanicalState& o
   sys_.retract(x.q, dq_, out.q);
   out.v = x.v + h * (1.5 * k1_.segment(nv, nv) + 0.5 * k2_.segment(nv, nv));
   out.u = x.u + h * (1.5 * k1_.tail(na) + 0.5 * k2_.tail(na));
+  // The error estimate, filtered: W^-1 (h (k1 + k2) / 2) (see the header).
+  e_ = 0.5 * h * (k1_ + k2_);
+  solve(lu, gh, e_, ef_);
   double s = 0.0;
   for (int i = 0; i < n; ++i) {
-    const double e = 0.5 * h * (k1_[i] + k2_[i]);
+    const double e = ef_[i];
     double scale = 1.0;
     if (i >= nv && i < 2 * nv)
       scale = std::max(std::abs(x.v[i - nv]), std::abs(out.v[i - nv]));

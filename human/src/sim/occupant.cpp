@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <fstream>
 #include <limits>
 #include <mutex>
 #include <numbers>
@@ -1216,6 +1217,93 @@ void clear_seated_start_cache() {
   seated_start_cache().clear();
 }
 
+std::string seated_start_file_name(std::uint64_t key) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string s(16, '0');
+  for (int i = 15; i >= 0; --i, key >>= 4) s[static_cast<size_t>(i)] = kHex[key & 15u];
+  return s + ".hbmseat";
+}
+
+namespace {
+
+// Seated-start store files (see "SEATED-START STORES" in the header).
+constexpr char kStoreMagic[8] = {'H', 'B', 'M', 'S', 'E', 'A', 'T', 'S'};
+constexpr std::uint32_t kStoreVersion = 1;
+
+std::vector<std::uint8_t> encode_seated_start(std::uint64_t key, const SeatedStart& s) {
+  Writer p;
+  const auto& r = s.report;
+  p.f64(r.time);
+  for (int i = 0; i < 3; ++i) p.f64(r.h_point_move[i]);
+  p.f64(r.final_speed);
+  p.u64(r.fastest.size());
+  for (char ch : r.fastest) p.b.push_back(static_cast<std::uint8_t>(ch));
+  p.u64(static_cast<std::uint64_t>(r.steps));
+  p.u64(static_cast<std::uint64_t>(r.evaluations));
+  p.u64(static_cast<std::uint64_t>(r.jacobians));
+  const std::vector<std::uint8_t> state = s.state.serialize();
+  p.u64(state.size());
+  p.b.insert(p.b.end(), state.begin(), state.end());
+  Writer out;
+  out.b.assign(kStoreMagic, kStoreMagic + 8);
+  out.u32(kStoreVersion);
+  out.u64(key);
+  out.u64(p.b.size());
+  out.b.insert(out.b.end(), p.b.begin(), p.b.end());
+  out.u64(checksum(p.b));
+  return out.b;
+}
+
+// The inverse of encode_seated_start for `key`; throws std::invalid_argument naming what is
+// wrong.
+SeatedStart decode_seated_start(std::span<const std::uint8_t> bytes, std::uint64_t key) {
+  constexpr size_t kHead = 8 + 4 + 8 + 8;
+  if (bytes.size() < kHead + 8) throw std::invalid_argument("too short for a seated start");
+  if (std::memcmp(bytes.data(), kStoreMagic, 8) != 0)
+    throw std::invalid_argument("wrong magic: not a seated start (expected 'HBMSEATS')");
+  Reader h{bytes.subspan(8), 0};
+  const auto version =
+      static_cast<std::uint32_t>(h.byte()) | static_cast<std::uint32_t>(h.byte()) << 8 |
+      static_cast<std::uint32_t>(h.byte()) << 16 | static_cast<std::uint32_t>(h.byte()) << 24;
+  if (version != kStoreVersion)
+    throw std::invalid_argument("unsupported format version " + std::to_string(version) +
+                                " (this build reads version " + std::to_string(kStoreVersion) +
+                                ")");
+  if (const std::uint64_t k = h.u64(); k != key)
+    throw std::invalid_argument("the file holds the start of key " + seated_start_file_name(k));
+  const std::uint64_t n = h.u64();
+  if (n != bytes.size() - kHead - 8)
+    throw std::invalid_argument("payload size " + std::to_string(n) + " does not match the file");
+  const auto payload = bytes.subspan(kHead, static_cast<size_t>(n));
+  Reader c{bytes.subspan(kHead + static_cast<size_t>(n)), 0};
+  if (c.u64() != checksum(payload)) throw std::invalid_argument("checksum mismatch (corrupted)");
+  Reader p{payload, 0};
+  SeatedStart s;
+  auto& r = s.report;
+  r.time = p.f64();
+  for (int i = 0; i < 3; ++i) r.h_point_move[i] = p.f64();
+  r.final_speed = p.f64();
+  const size_t name = p.count(1, "name");
+  for (size_t i = 0; i < name; ++i) r.fastest.push_back(static_cast<char>(p.byte()));
+  r.steps = static_cast<long>(p.u64());
+  r.evaluations = static_cast<long>(p.u64());
+  r.jacobians = static_cast<long>(p.u64());
+  const size_t m = p.count(1, "state");
+  s.state = OccupantState::deserialize(payload.subspan(p.pos, m));
+  if (p.pos + m != payload.size()) throw std::invalid_argument("trailing bytes after the state");
+  if (!std::isfinite(r.time) || !r.h_point_move.allFinite() || !std::isfinite(r.final_speed))
+    throw std::invalid_argument("non-finite settling report");
+  return s;
+}
+
+std::vector<std::uint8_t> read_file_bytes(const std::filesystem::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  if (!in) throw std::invalid_argument("cannot be read");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
 namespace {
 struct ModelCache {
   std::mutex mutex;
@@ -1254,23 +1342,67 @@ void clear_model_cache() {
   c.entries.clear();
 }
 
-OccupantSimulation::OccupantSimulation(std::shared_ptr<const OccupantModel> model)
+OccupantSimulation::OccupantSimulation(std::shared_ptr<const OccupantModel> model,
+                                       const SeatedStartOptions& options)
     : model_(std::move(model)) {
   if (!model_) throw std::invalid_argument("OccupantSimulation: null model");
   state_ = model_->initial_state();
   impl_ = std::make_unique<Impl>(*model_, state_);
   if (state_.posture.phase != forces::PosturePhase::Locked) return;
-  const std::uint64_t key = seated_start_key(*model_, model_->data_fingerprint());
-  if (auto hit = seated_start_cache().find(key)) {
-    state_ = std::move(hit->state);
+  const std::uint64_t key = sim::seated_start_key(*model_, model_->data_fingerprint());
+  seated_start_key_ = key;
+  const auto take = [&](SeatedStart&& s, const std::string& file) {
+    state_ = std::move(s.state);
     state_.model_key = model_->key();
     state_.h_next = model_->config().integrator.initial_step;
-    settle_ = std::move(hit->report);
+    settle_ = std::move(s.report);
     settle_.cached = true;
-    return;
+    settle_.file = file;
+  };
+  std::string notes;
+  if (options.reuse) {
+    if (auto hit = seated_start_cache().find(key)) {
+      take(std::move(*hit), "");
+      return;
+    }
+    std::vector<std::filesystem::path> stores = options.read;
+    stores.push_back(model_->data().root / "seated_starts");
+    for (const auto& dir : stores) {
+      const std::filesystem::path f = dir / seated_start_file_name(key);
+      std::error_code ec;
+      if (dir.empty() || !std::filesystem::is_regular_file(f, ec)) continue;
+      try {
+        SeatedStart s = decode_seated_start(read_file_bytes(f), key);
+        s.state.model_key = model_->key();
+        s.state.h_next = model_->config().integrator.initial_step;
+        check_state(s.state, "");
+        if (s.state.posture.phase != forces::PosturePhase::Active || s.state.time != 0.0)
+          throw std::invalid_argument("not a settled start at t = 0");
+        seated_start_cache().insert(key, s);
+        take(std::move(s), f.string());
+        return;
+      } catch (const std::exception& e) {
+        notes += (notes.empty() ? "" : "; ") + f.string() + " passed over: " + e.what();
+      }
+    }
   }
   settle();
+  settle_.store_note = notes;
   seated_start_cache().insert(key, {state_, settle_});
+  if (!options.write.empty()) {
+    const std::filesystem::path f = options.write / seated_start_file_name(key);
+    std::error_code ec;
+    std::filesystem::create_directories(options.write, ec);
+    const std::vector<std::uint8_t> bytes = encode_seated_start(key, {state_, settle_});
+    std::ofstream out(f, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+    if (!out)
+      settle_.store_note +=
+          (settle_.store_note.empty() ? "" : "; ") + f.string() + " could not be written";
+    else
+      settle_.written = f.string();
+  }
 }
 
 // The relaxation's largest backward Euler step (s). The settled state converges to the explicit
@@ -1650,9 +1782,15 @@ Integrator::Stats OccupantSimulation::stats() const {
 // (rtol = atol = 1e-3, before the default became 3e-4): rebuilding after every rejection took 87790
 // evaluations (5.3 s), after rejections with a Jacobian older than 5 ms 27916 (1.9 s), older than
 // 10 ms 22714 (1.7 s) with 6779 steps instead of 5283; the age limit matters little beyond 0.03 s
-// (rejections rebuild it sooner).
-constexpr double kRosRejectAge = 0.005;
-constexpr double kRosJacobianAge = 0.1;
+// (rejections rebuild it sooner). Again with the filtered error estimate (Ros2) and the default
+// tolerances (3e-4), evaluations (the smallest of the 11 channels' R against the reference):
+// reject age 2 ms 38386 (0.937), 5 ms 25578 (0.967), 10 ms 21966 (0.926), 20 ms 19368 (0.976),
+// 30 ms 23196 (0.946), 50 ms 21738 (0.914); with 20 ms, an age limit of 50 ms or 100 ms gave the
+// same run. The step count is not monotonic in the age: a staler Jacobian trades its cost for
+// steps that its weaker stability limits. The smallest R is T1's vertical acceleration, whose
+// high-frequency part differs from run to run.
+constexpr double kRosRejectAge = 0.02;
+constexpr double kRosJacobianAge = 0.05;
 
 void OccupantSimulation::advance_ros2(double t_end) {
   const Model& m = model_->model();

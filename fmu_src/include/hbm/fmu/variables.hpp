@@ -53,6 +53,8 @@ struct Parameters {
   double posture_maintenance_settle = 0.0;        // s, the settling before t = 0
   std::string posture_maintenance_settle_method;  // "implicit" (default), "integrator"
   std::string posture_maintenance_follow;         // "gravity" (default), "none"
+  std::string seated_start_reuse;                 // "on" (default), "off"
+  std::string seated_start_store;                 // a directory of seated starts, "" = none
   // The environment (sim::EnvironmentConfig; lengths m, J211 sled frame; angles rad).
   std::string seat;                               // "none", "rigid" (cushion + back), "cushion"
   std::string seat_placement;                     // "fit", "given"
@@ -204,6 +206,9 @@ inline constexpr LogCategory kLogCategories[] = {
     {"logInitialState",
      "the initial state at fmi2ExitInitializationMode with posture maintenance (fmi2OK): the "
      "settling's H-point move and last motion, the actuators' held torques per joint"},
+    {"logStatistics",
+     "the time integration's work at fmi2Terminate, if it took a step (fmi2OK): the method, its "
+     "steps, rejected steps and evaluations of the equations of motion"},
     {"logAll", "all of the above"},
 };
 

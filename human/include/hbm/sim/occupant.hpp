@@ -79,6 +79,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -402,6 +403,8 @@ class OccupantModel {
   std::uint64_t key() const { return key_; }
   /// The model data's fingerprint (body::ModelData::fingerprint).
   std::uint64_t data_fingerprint() const { return data_->fingerprint; }
+  /// The model data it was built from.
+  const body::ModelData& data() const { return *data_; }
 
   /// a0 = a_sled - g in model coordinates (m/s^2) for a sled acceleration in J211 (m/s^2).
   Vec3 base_acceleration(const Vec3& sled_acc_j211) const;
@@ -509,6 +512,20 @@ void clear_model_cache();
 /// next simulation of every key settles afresh. For tests and benchmarks of the settling.
 void clear_seated_start_cache();
 
+/// Where an OccupantSimulation's seated start may come from and go (see "SEATED-START STORES" at
+/// its constructor).
+struct SeatedStartOptions {
+  bool reuse = true;  // take a start of the same key from the process-wide cache or a store;
+                      // false: settle afresh (the result still enters the cache)
+  std::vector<std::filesystem::path> read;  // stores looked in after the cache, in order, before
+                                            // the model data's own seated_starts/
+  std::filesystem::path write;              // a store a settled start is written to; empty: none
+};
+
+/// The file name of the seated start of `key` in a store: 16 lower-case hexadecimal digits of
+/// the key and ".hbmseat".
+std::string seated_start_file_name(std::uint64_t key);
+
 /// Joint loads of one load cell (see "OUTPUT SIGN CONVENTIONS").
 struct LoadCell {
   Vec3 force = Vec3::Zero();   // N, on the upper body from the lower, upper body's local J211
@@ -609,7 +626,21 @@ class OccupantSimulation {
   /// content (body::ModelData::fingerprint) hands the same state again to every later
   /// simulation with that key (settle_report().cached), bit-identical to what the settling
   /// would compute.
-  explicit OccupantSimulation(std::shared_ptr<const OccupantModel> model);
+  ///
+  /// SEATED-START STORES. A store is a directory of seated starts, one file per key
+  /// (seated_start_file_name): magic "HBMSEATS", format version (u32), the key (u64), payload size
+  /// (u64), payload (the SettleReport, then the settled OccupantState::serialize() bytes),
+  /// FNV-1a 64 checksum of the payload (u64). On a miss of the process-wide cache the stores of
+  /// options.read and then the model data's own (body::ModelData::root / "seated_starts", which
+  /// the FMU ships in resources/ for the validation cases' set-ups, and which the data's
+  /// fingerprint leaves out) are looked in: a file of the key whose contents fit this model
+  /// (OccupantSimulation::restore's checks) is taken (settle_report().cached, .file); one that
+  /// does not is passed over, and why is in settle_report().store_note. A start settled here is
+  /// written to options.write if given (a failure to write is in store_note, not thrown). A
+  /// stored start is what the build that wrote it settled: bit for bit what this build settles
+  /// when both are the same build (a test checks the shipped ones against a fresh settling).
+  explicit OccupantSimulation(std::shared_ptr<const OccupantModel> model,
+                              const SeatedStartOptions& options = {});
 
   /// What the settling did (zeros without posture maintenance).
   struct SettleReport {
@@ -620,8 +651,15 @@ class OccupantSimulation {
     long steps = 0;                    // integrator steps taken
     long evaluations = 0;              // evaluations of the loads and accelerations
     long jacobians = 0;                // Jacobians built (implicit relaxation)
-    bool cached = false;               // taken from the cache of seated starts (no work)
+    bool cached = false;               // taken from the cache of seated starts or a store
+                                       // (no work)
+    std::string file;                  // the store file it was taken from (empty otherwise)
+    std::string written;               // the store file it was written to (empty otherwise)
+    std::string store_note;            // store files passed over and writes that failed, why
   };
+  /// The key of this simulation's seated start (the config without the integrator's options for
+  /// the implicit settling, and the model data's fingerprint); 0 without posture maintenance.
+  std::uint64_t seated_start_key() const { return seated_start_key_; }
   const SettleReport& settle_report() const { return settle_; }
   ~OccupantSimulation();
   OccupantSimulation(const OccupantSimulation&) = delete;
@@ -686,6 +724,7 @@ class OccupantSimulation {
   OccupantState state_;
   std::unique_ptr<Impl> impl_;
   SettleReport settle_;
+  std::uint64_t seated_start_key_ = 0;
 };
 
 }  // namespace hbm::sim
