@@ -510,7 +510,7 @@ Case nbdl_15g_frontal_case(const std::filesystem::path& validation_dir) {
       "NBDL 15 g frontal sled (harness, rigid seat, posture maintenance on) rated "
       "against 7 volunteers";
   c.runs.push_back(
-      {"nbdl_15g_frontal", validation_dir / "cases" / "nbdl_15g_frontal.json", "about 90 s"});
+      {"nbdl_15g_frontal", validation_dir / "cases" / "nbdl_15g_frontal.json", "about 3 s"});
   c.evaluate = evaluate;
   return c;
 }

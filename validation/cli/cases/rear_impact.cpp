@@ -451,7 +451,7 @@ Case rear_impact_case(const std::filesystem::path& validation_dir) {
       "Rear impact 7 km/h (rigid seat, reclined back, head restraint, posture maintenance on): "
       "head and T1 kinematics, head-to-T1 extension, NIC, upper neck loads (reported)";
   c.runs.push_back(
-      {"rear_impact_7kmh", validation_dir / "cases" / "rear_impact_7kmh.json", "about 90 s"});
+      {"rear_impact_7kmh", validation_dir / "cases" / "rear_impact_7kmh.json", "about 3 s"});
   c.evaluate = evaluate;
   return c;
 }

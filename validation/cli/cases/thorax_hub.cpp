@@ -367,9 +367,9 @@ Case thorax_hub_case(const std::filesystem::path& validation_dir) {
       "blunt thorax hub 23.4 kg at 4.3 m/s (Lebarbe & Petit 2012 corridor) and 6.7 m/s "
       "(reported), posture maintenance off";
   c.runs.push_back(
-      {"thorax_hub_4p3", validation_dir / "cases" / "thorax_hub_4p3.json", "about 10 s"});
+      {"thorax_hub_4p3", validation_dir / "cases" / "thorax_hub_4p3.json", "about 2 s"});
   c.runs.push_back(
-      {"thorax_hub_6p7", validation_dir / "cases" / "thorax_hub_6p7.json", "about 10 s"});
+      {"thorax_hub_6p7", validation_dir / "cases" / "thorax_hub_6p7.json", "about 2 s"});
   const std::vector<Run> runs = c.runs;
   c.evaluate = [runs](const Context& ctx) { return evaluate(ctx, runs); };
   return c;
