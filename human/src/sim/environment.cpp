@@ -365,20 +365,26 @@ EnvironmentState Environment::initial_state(const Data& data) const {
   return s;
 }
 
-bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLoads* loads,
-                        std::string* what, unsigned parts) const {
-  auto finite = [&](const char* stage, const std::string& name) {
-    for (size_t b = 0; b < data.f_ext.size(); ++b)
-      if (!data.f_ext[b].vec().allFinite()) {
-        if (what) *what = std::string(stage) + " '" + name + "': non-finite force";
-        return false;
-      }
-    return true;
-  };
+namespace {
+
+// True if every body's external force is finite.
+bool all_finite(const std::vector<Force>& f) {
+  for (const Force& x : f)
+    if (!x.ang.allFinite() || !x.lin.allFinite()) return false;
+  return true;
+}
+
+}  // namespace
+
+bool Environment::add_forces(Data& data, const EnvironmentState& state, EnvironmentLoads* loads,
+                             std::string* what, unsigned parts) const {
+  // check: after each stage, its force and every body's (to name the stage that made a value
+  // non-finite); otherwise no check here.
+  const bool check = what != nullptr;
   for (size_t i = 0; i < surfaces_.size() && (parts & kSurfaces) != 0; ++i) {
     const contact::ContactResult r = surfaces_[i].apply(data, state.surfaces[i]);
-    if (!r.force.allFinite() || !finite("contact", surfaces_[i].name())) {
-      if (what && what->empty()) *what = "contact '" + surfaces_[i].name() + "': non-finite force";
+    if (check && (!r.force.allFinite() || !all_finite(data.f_ext))) {
+      *what = "contact '" + surfaces_[i].name() + "': non-finite force";
       return false;
     }
     if (loads) {
@@ -405,7 +411,10 @@ bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLo
   }
   for (size_t i = 0; i < belts_.size() && (parts & kBelts) != 0; ++i) {
     const contact::BeltResult r = belts_[i].apply(data, state.belts[i]);
-    if (!finite("belt", belts_[i].name())) return false;
+    if (check && !all_finite(data.f_ext)) {
+      *what = "belt '" + belts_[i].name() + "': non-finite force";
+      return false;
+    }
     if (loads && !r.tension.empty()) {
       const auto slot = static_cast<size_t>(belt_slot_[i]);
       loads->belt[slot] = r.tension.front();
@@ -414,9 +423,27 @@ bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLo
   }
   if (internal_ && (parts & kInternal) != 0) {
     internal_->apply(data, state.internal);
-    if (!finite("internal contact", "body parts")) return false;
+    if (check && !all_finite(data.f_ext)) {
+      *what = "internal contact 'body parts': non-finite force";
+      return false;
+    }
   }
   return true;
+}
+
+bool Environment::apply(Data& data, const EnvironmentState& state, EnvironmentLoads* loads,
+                        std::string* what, unsigned parts) const {
+  // All stages, then one check of the sum; only when that fails are the stages run again, one
+  // check after each, on zeroed forces, to name the stage (the loads given in are then lost: the
+  // evaluation fails anyway).
+  add_forces(data, state, loads, nullptr, parts);
+  if (all_finite(data.f_ext)) return true;
+  std::string why;
+  for (Force& f : data.f_ext) f = Force::Zero();
+  if (add_forces(data, state, nullptr, &why, parts))
+    why = "environment: non-finite force (the forces given in were not finite)";
+  if (what) *what = why;
+  return false;
 }
 
 void Environment::update(const Data& data, EnvironmentState& state) const {

@@ -248,6 +248,9 @@ class Environment {
   void update(const Data& data, EnvironmentState& state) const;
 
  private:
+  // apply()'s stages; with `what`, a check after each that names the first non-finite one.
+  bool add_forces(Data& data, const EnvironmentState& state, EnvironmentLoads* loads,
+                  std::string* what, unsigned parts) const;
   EnvironmentConfig config_;
   contact::NodeSet nodes_;
   std::vector<contact::SkinContact> surfaces_;
