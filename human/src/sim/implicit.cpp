@@ -3,46 +3,88 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <thread>
 
 namespace hbm::sim {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-bool jacobian(MechanicalSystem& sys, double t, const MechanicalState& x, MatrixXd& J) {
+namespace {
+
+// Columns [c0, c1) of J (jacobian()'s layout) on `sys`, with the rates (a0, w0) at x.
+bool jacobian_columns(MechanicalSystem& sys, double t, const MechanicalState& x, const VectorXd& a0,
+                      const VectorXd& w0, int c0, int c1, MatrixXd& J) {
   const int nv = sys.nv(), na = sys.na();
-  J.resize(nv + na, 2 * nv + na);
-  VectorXd a0(nv), w0(na), a(nv), w(na);
+  VectorXd a(nv), w(na), dq = VectorXd::Zero(nv), q(x.q.size()), v = x.v, u = x.u;
+  for (int c = c0; c < c1; ++c) {
+    double h = 0.0;  // the step actually taken (rounding)
+    bool ok = false;
+    if (c < nv) {
+      h = kFdStep;  // rad or m about the current configuration
+      dq[c] = h;
+      sys.retract(x.q, dq, q);
+      dq[c] = 0.0;
+      ok = sys.rates(t, q, x.v, x.u, a, w);
+    } else if (c < 2 * nv) {
+      const int j = c - nv;
+      v[j] = x.v[j] + kFdStep * (1.0 + std::abs(x.v[j]));
+      h = v[j] - x.v[j];
+      ok = sys.rates(t, x.q, v, x.u, a, w);
+      v[j] = x.v[j];
+    } else {
+      const int j = c - 2 * nv;
+      u[j] = x.u[j] + kFdStep * (1.0 + std::abs(x.u[j]));
+      h = u[j] - x.u[j];
+      ok = sys.rates(t, x.q, x.v, u, a, w);
+      u[j] = x.u[j];
+    }
+    if (!ok) return false;
+    J.col(c).head(nv) = (a - a0) / h;
+    J.col(c).tail(na) = (w - w0) / h;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool jacobian(MechanicalSystem& sys, double t, const MechanicalState& x, MatrixXd& J) {
+  return jacobian(sys, {}, t, x, J);
+}
+
+int jacobian_threads() {
+  static const int n = [] {
+    if (const char* e = std::getenv("HBM_JACOBIAN_THREADS")) {
+      const int k = std::atoi(e);
+      if (k >= 1 && k <= 8) return k;
+    }
+    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 2u));
+  }();
+  return n;
+}
+
+bool jacobian(MechanicalSystem& sys, std::span<MechanicalSystem* const> helpers, double t,
+              const MechanicalState& x, MatrixXd& J) {
+  const int nv = sys.nv(), na = sys.na(), n = 2 * nv + na;
+  J.resize(nv + na, n);
+  VectorXd a0(nv), w0(na);
   if (!sys.rates(t, x.q, x.v, x.u, a0, w0)) return false;
-  VectorXd dq = VectorXd::Zero(nv), q(x.q.size()), v = x.v, u = x.u;
-  const auto column = [&](int c, double eps) {
-    J.col(c).head(nv) = (a - a0) / eps;
-    J.col(c).tail(na) = (w - w0) / eps;
-  };
-  for (int j = 0; j < nv; ++j) {
-    const double eps = kFdStep;  // rad or m about the current configuration
-    dq[j] = eps;
-    sys.retract(x.q, dq, q);
-    dq[j] = 0.0;
-    if (!sys.rates(t, q, x.v, x.u, a, w)) return false;
-    column(j, eps);
-  }
-  for (int j = 0; j < nv; ++j) {
-    const double eps = kFdStep * (1.0 + std::abs(x.v[j]));
-    v[j] = x.v[j] + eps;
-    const double h = v[j] - x.v[j];  // the step actually taken (rounding)
-    if (!sys.rates(t, x.q, v, x.u, a, w)) return false;
-    v[j] = x.v[j];
-    column(nv + j, h);
-  }
-  for (int j = 0; j < na; ++j) {
-    const double eps = kFdStep * (1.0 + std::abs(x.u[j]));
-    u[j] = x.u[j] + eps;
-    const double h = u[j] - x.u[j];
-    if (!sys.rates(t, x.q, x.v, u, a, w)) return false;
-    u[j] = x.u[j];
-    column(2 * nv + j, h);
-  }
+  // Contiguous blocks of columns, one per system; each column is the same function of the same
+  // arguments whichever system computes it, so J does not depend on the split.
+  const int parts = 1 + static_cast<int>(helpers.size());
+  const auto begin = [&](int k) { return static_cast<int>(static_cast<long>(n) * k / parts); };
+  std::vector<char> ok(static_cast<size_t>(parts), 0);
+  std::vector<std::thread> threads;
+  for (int k = 1; k < parts; ++k)
+    threads.emplace_back([&, k] {
+      ok[static_cast<size_t>(k)] = jacobian_columns(*helpers[static_cast<size_t>(k - 1)], t, x, a0,
+                                                    w0, begin(k), begin(k + 1), J);
+    });
+  ok[0] = jacobian_columns(sys, t, x, a0, w0, begin(0), begin(1), J);
+  for (std::thread& th : threads) th.join();
+  for (char k : ok)
+    if (!k) return false;
   return J.allFinite();
 }
 
@@ -66,7 +108,7 @@ bool ImplicitEuler::attempt(double t, double h, MechanicalState& x) {
   const int nv = sys_.nv(), na = sys_.na(), n = nv + na;
   if (!have_jacobian_) {
     const long before = stats_.evaluations;
-    if (!jacobian(sys_, t, x, J_)) return false;
+    if (!jacobian(sys_, helpers_, t, x, J_)) return false;
     stats_.evaluations = before + 2 * nv + na + 1;
     ++stats_.jacobians;
     have_jacobian_ = true;

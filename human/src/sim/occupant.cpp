@@ -1109,11 +1109,33 @@ struct OccupantSimulation::Impl {
         integ(ode, m.config().integrator),
         data(m.model()),
         mech(m, ode),
-        euler(mech, relaxation_options()) {}
+        euler(mech, relaxation_options()) {
+    // Copies of ode for the Jacobians' columns on other threads (jacobian_threads()).
+    for (int k = 1; k < jacobian_threads(); ++k) {
+      helper_odes.push_back(std::make_unique<OccupantOde>(m, s));
+      helper_mechs.push_back(std::make_unique<OccupantMechanics>(m, *helper_odes.back()));
+      helpers.push_back(helper_mechs.back().get());
+    }
+    euler.set_helpers(helpers);
+  }
   OccupantOde ode;
   Integrator integ;
   Data data;  // for the outputs and the history updates
   OccupantMechanics mech;
+  std::vector<std::unique_ptr<OccupantOde>> helper_odes;         // as ode, for other threads
+  std::vector<std::unique_ptr<OccupantMechanics>> helper_mechs;  // on helper_odes
+  std::vector<MechanicalSystem*> helpers;                        // helper_mechs
+  // The first non-finite stage seen by ode or a helper since clear_diagnosis().
+  std::string diagnosis() const {
+    if (!ode.diagnosis.empty()) return ode.diagnosis;
+    for (const auto& h : helper_odes)
+      if (!h->diagnosis.empty()) return h->diagnosis;
+    return {};
+  }
+  void clear_diagnosis() {
+    ode.diagnosis.clear();
+    for (auto& h : helper_odes) h->diagnosis.clear();
+  }
   ImplicitEuler euler;                 // the seated start's relaxation
   Ros2 ros{mech};                      // integrator.method ros2
   std::vector<std::uint8_t> ros_base;  // the base state of ros's Jacobian (serialized)
@@ -1426,7 +1448,7 @@ void OccupantSimulation::relax_to(double t_end) {
   const double hmax = std::min(t_end - t0, kRelaxationStep);
   double t = t0, h = hmax;
   constexpr double kMinStep = 1e-7;  // s
-  impl_->ode.diagnosis.clear();
+  impl_->clear_diagnosis();
   while (t < t_end) {
     const double hh = std::min(h, t_end - t);
     if (impl_->euler.step(t, hh, x)) {
@@ -1438,8 +1460,8 @@ void OccupantSimulation::relax_to(double t_end) {
         throw OccupantError(
             "relaxation from t = " + str(t) +
             " s: backward Euler did not converge at steps down to " + str(kMinStep) + " s" +
-            (impl_->ode.diagnosis.empty() ? std::string()
-                                          : "; first non-finite value: " + impl_->ode.diagnosis));
+            (impl_->diagnosis().empty() ? std::string()
+                                        : "; first non-finite value: " + impl_->diagnosis()));
     }
   }
   VectorXd y(model_->state_size());
@@ -1542,12 +1564,14 @@ std::vector<LinearMode> OccupantSimulation::modes(int count, bool undamped) {
   x.v = Eigen::Map<const VectorXd>(state_.y.data() + m.nq, nv);
   x.u = Eigen::Map<const VectorXd>(state_.y.data() + m.nq + nv, na);
   OccupantOde& ode = impl_->ode;
-  ode.diagnosis.clear();
+  impl_->clear_diagnosis();
   const auto linearise = [&](unsigned groups, Eigen::MatrixXd& J) {
     ode.groups = groups;
-    const bool ok = jacobian(impl_->mech, state_.time, x, J);
+    for (auto& h : impl_->helper_odes) h->groups = groups;
+    const bool ok = jacobian(impl_->mech, impl_->helpers, state_.time, x, J);
     ode.groups = ~0u;
-    if (!ok) throw OccupantError("modes: the loads are not finite: " + ode.diagnosis);
+    for (auto& h : impl_->helper_odes) h->groups = ~0u;
+    if (!ok) throw OccupantError("modes: the loads are not finite: " + impl_->diagnosis());
   };
   Eigen::MatrixXd J;
   linearise(~0u, J);
@@ -1815,10 +1839,23 @@ void OccupantSimulation::advance_ros2(double t_end) {
   const auto build = [&](const OccupantState& base) {
     OccupantOde ode(*model_, base);
     OccupantMechanics mech(*model_, ode);
+    std::vector<std::unique_ptr<OccupantOde>> odes;  // copies for the other threads
+    std::vector<std::unique_ptr<OccupantMechanics>> mechs;
+    std::vector<MechanicalSystem*> helpers;
+    for (int k = 1; k < jacobian_threads(); ++k) {
+      odes.push_back(std::make_unique<OccupantOde>(*model_, base));
+      mechs.push_back(std::make_unique<OccupantMechanics>(*model_, *odes.back()));
+      helpers.push_back(mechs.back().get());
+    }
     Eigen::MatrixXd J;
-    if (!jacobian(mech, base.time, unpack(base), J))
+    if (!jacobian(mech, helpers, base.time, unpack(base), J))
       throw OccupantError(at + "stage integrator: ros2 Jacobian at t = " + str(base.time) + ": " +
-                          ode.diagnosis + "; the state stays at t = " + str(state_.time));
+                          [&] {
+                            for (const auto& o : odes)
+                              if (ode.diagnosis.empty()) ode.diagnosis = o->diagnosis;
+                            return ode.diagnosis;
+                          }() +
+                          "; the state stays at t = " + str(state_.time));
     p.ros.set_jacobian(J);
     p.ros_base = base.serialize();
     p.ros_stats.rhs_evals += 2 * nv + na + 1;

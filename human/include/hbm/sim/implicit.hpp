@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -69,6 +70,17 @@ inline constexpr double kFdStep = 1e-7;  // relative forward-difference step (se
 /// J = d(a, w)/d(dq, v, u) at (t, x), (nv + na) x (2 nv + na), by forward differences. Returns
 /// false (J unspecified) when an evaluation is not finite.
 bool jacobian(MechanicalSystem& sys, double t, const MechanicalState& x, Eigen::MatrixXd& J);
+/// The same with the columns shared between sys and `helpers`, each helper an independent copy of
+/// sys (its own workspace; the same rates for the same arguments) evaluated on a thread of its
+/// own beside the caller's. J is the same, bit for bit, whatever the number of helpers: each
+/// column is computed from the same arguments by the same function.
+bool jacobian(MechanicalSystem& sys, std::span<MechanicalSystem* const> helpers, double t,
+              const MechanicalState& x, Eigen::MatrixXd& J);
+
+/// The threads a Jacobian is shared among (jacobian()'s helpers + 1): the machine's hardware
+/// threads, at most 2 (the environment variable HBM_JACOBIAN_THREADS, 1 to 8, overrides it; 1:
+/// the caller's thread alone).
+int jacobian_threads();
 
 /// Backward Euler with simplified Newton (see the header).
 class ImplicitEuler {
@@ -95,11 +107,14 @@ class ImplicitEuler {
   bool step(double t, double h, MechanicalState& x);
   /// Drops the kept Jacobian (the next step builds one): after a jump of the state or the loads.
   void invalidate() { have_jacobian_ = false; }
+  /// Copies of the system the Jacobians are shared with (jacobian()'s helpers; empty: none).
+  void set_helpers(std::vector<MechanicalSystem*> helpers) { helpers_ = std::move(helpers); }
   const Stats& stats() const { return stats_; }
 
  private:
   bool attempt(double t, double h, MechanicalState& x);
   MechanicalSystem& sys_;
+  std::vector<MechanicalSystem*> helpers_;
   Options opt_;
   Stats stats_;
   Eigen::MatrixXd J_, N_;
