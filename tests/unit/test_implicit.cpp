@@ -88,6 +88,27 @@ TEST(Implicit, JacobianReportsANonFiniteEvaluation) {
   EXPECT_FALSE(jacobian(s, 0.0, start(), J));
 }
 
+TEST(Implicit, JacobianSharedBetweenThreadsIsTheSameBitForBit) {
+  // The columns split among 1, 2 and 4 systems (the caller's thread and helpers): the same J.
+  Chain s;
+  MatrixXd J1;
+  ASSERT_TRUE(jacobian(s, 0.0, start(), J1));
+  for (int helpers : {1, 3}) {
+    std::vector<Chain> copies(static_cast<size_t>(helpers));
+    std::vector<MechanicalSystem*> h;
+    for (Chain& c : copies) h.push_back(&c);
+    MatrixXd J;
+    ASSERT_TRUE(jacobian(s, h, 0.0, start(), J));
+    EXPECT_TRUE(J == J1) << helpers << " helpers";
+  }
+  // A helper's failure is the Jacobian's.
+  Chain bad;
+  bad.fail = true;
+  std::vector<MechanicalSystem*> h{&bad};
+  MatrixXd J;
+  EXPECT_FALSE(jacobian(s, h, 0.0, start(), J));
+}
+
 TEST(Implicit, BackwardEulerIsFirstOrder) {
   // The error at t = 0.5 s against a fine reference halves with the step.
   Chain s;
