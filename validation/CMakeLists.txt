@@ -145,6 +145,11 @@ if(Python3_Interpreter_FOUND)
             --check ${PROJECT_SOURCE_DIR}/human/data/seated_starts --hbm $<TARGET_FILE:hbm>
             --fmu ${PROJECT_BINARY_DIR}/HumanBody.fmu)
   set_tests_properties(seated_starts_are_current PROPERTIES LABELS "cli;loadcase")
+  # The same for the shipped shape fits (human/data/shape_fits; validation/tools/shape_fits.py).
+  add_test(NAME shape_fits_are_current
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/shape_fits.py
+            --check ${PROJECT_SOURCE_DIR}/human/data/shape_fits --hbm $<TARGET_FILE:hbm>)
+  set_tests_properties(shape_fits_are_current PROPERTIES LABELS "cli")
   # The NBDL channels' consistency check runs on the shipped data and the default run.
   add_test(NAME nbdl_consistency_check
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/nbdl_consistency.py

@@ -1,15 +1,20 @@
 // The human body model of a body size: mass, skin, attachment, loads under gravity, body size.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "hbm/anthropometry/body_size.hpp"
 #include "hbm/anthropometry/deleva.hpp"
 #include "hbm/body/human.hpp"
+#include "hbm/body/model_data.hpp"
 #include "hbm/body/shape.hpp"
+#include "hbm/body/shape_store.hpp"
 #include "hbm/data_dir.hpp"
 #include "hbm/forces/joint_resistance.hpp"
 #include "hbm/forces/joint_resistance_io.hpp"
@@ -416,4 +421,71 @@ TEST(HumanModel, ShippedJointResistanceBindsToEveryModelledJoint) {
     const int iv = h.model.v_index[static_cast<size_t>(h.model.body_index(name))];
     EXPECT_LT(tau.segment<6>(iv).norm(), 1e-9) << name;
   }
+}
+
+// The store of shape fits (hbm/body/shape_store.hpp): a fit written and read back is the computed
+// one bit for bit; a corrupted file is passed over and the fit computed again.
+TEST(HumanModel, AShapeFitStoreGivesTheFitBitForBit) {
+  const auto& data = body::default_model_data();
+  const std::filesystem::path copy =
+      std::filesystem::temp_directory_path() / ("hbm_fit_store_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(copy);
+  std::filesystem::copy(data->root, copy, std::filesystem::copy_options::recursive);
+  std::filesystem::remove_all(copy / "shape_fits");
+  const auto md = body::load_model_data(copy);
+  EXPECT_EQ(md->fingerprint, data->fingerprint);  // the stores are left out of it
+  const anthropometry::BodySize size{anthropometry::Sex::Male, 1.80, 82.0, 0.52};
+  body::clear_shape_fit_cache();
+  body::ShapeFitOptions write;
+  write.write = copy / "shape_fits";
+  const body::ShapeFit a = body::body_shape_fit(*md, size, write);
+  const std::filesystem::path file =
+      copy / "shape_fits" /
+      body::shape_fit_file_name(*md, size, body::stored_neck_length_target(*md, size));
+  ASSERT_TRUE(std::filesystem::is_regular_file(file));
+  const auto same = [](const body::ShapeFit& x, const body::ShapeFit& y) {
+    bool eq = x.targets == y.targets && x.parameters == y.parameters && x.scale == y.scale &&
+              x.rms_residual == y.rms_residual && x.iterations == y.iterations &&
+              x.measures.size() == y.measures.size();
+    for (size_t i = 0; eq && i < x.measures.size(); ++i)
+      eq = x.measures[i].name == y.measures[i].name &&
+           x.measures[i].target == y.measures[i].target &&
+           x.measures[i].achieved == y.measures[i].achieved;
+    return eq;
+  };
+  body::clear_shape_fit_cache();
+  const body::ShapeFit b = body::body_shape_fit(*md, size);  // read from the store
+  EXPECT_TRUE(same(a, b));
+  {  // corrupted: not JSON any more
+    std::ofstream out(file, std::ios::trunc);
+    out << "{ \"format\": \"hbm.shape_fit\", ";
+  }
+  body::clear_shape_fit_cache();
+  const body::ShapeFit c = body::body_shape_fit(*md, size);  // passed over: fitted again
+  EXPECT_TRUE(same(a, c));
+  // And the body built from the store is the body built from the fit.
+  const body::HumanBody h1 = body::build_human(size, *md), h2 = body::build_human(size, *data);
+  EXPECT_EQ(h1.density, h2.density);
+  EXPECT_EQ(h1.skin.nodes, h2.skin.nodes);
+  // The volume integrals through the store: written, then read by a new process (the cache
+  // emptied), the same body bit for bit.
+  body::clear_shape_fit_cache();
+  const body::HumanBody h3 = body::build_human(size, *md, write);
+  bool volume_file = false;
+  for (const auto& e : std::filesystem::directory_iterator(copy / "shape_fits"))
+    volume_file = volume_file || e.path().string().ends_with(".volume.json");
+  EXPECT_TRUE(volume_file);
+  body::clear_shape_fit_cache();
+  const body::HumanBody h4 = body::build_human(size, *md);
+  EXPECT_EQ(h3.density, h4.density);
+  EXPECT_EQ(h3.density_scale, h4.density_scale);
+  ASSERT_EQ(h3.model.nbodies, h4.model.nbodies);
+  for (int b = 0; b < h3.model.nbodies; ++b) {
+    const auto k = static_cast<size_t>(b);
+    EXPECT_EQ(h3.model.inertia[k].m, h4.model.inertia[k].m) << b;
+    EXPECT_EQ(h3.model.inertia[k].h, h4.model.inertia[k].h) << b;
+    EXPECT_EQ(h3.model.inertia[k].I, h4.model.inertia[k].I) << b;
+  }
+  EXPECT_EQ(h1.density, h4.density);
+  std::filesystem::remove_all(copy);
 }

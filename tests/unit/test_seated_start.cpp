@@ -183,7 +183,10 @@ TEST(SeatedStart, TheModelDataFingerprintLeavesTheStoreOut) {
   std::filesystem::create_directories(copy / "seated_starts");
   { std::ofstream(copy / "seated_starts" / "0000000000000000.hbmseat") << "x"; }
   EXPECT_EQ(body::load_model_data(copy)->fingerprint, before);
+  // Documentation is left out too; a data file is not.
   { std::ofstream(copy / "README.md", std::ios::app) << " "; }
+  EXPECT_EQ(body::load_model_data(copy)->fingerprint, before);
+  { std::ofstream(copy / "contact" / "skin.json", std::ios::app) << " "; }
   EXPECT_NE(body::load_model_data(copy)->fingerprint, before);
   std::filesystem::remove_all(copy);
 }

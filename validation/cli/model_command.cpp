@@ -9,6 +9,8 @@
 #include "commands.hpp"
 #include "hbm/anthropometry/body_size.hpp"
 #include "hbm/body/human.hpp"
+#include "hbm/body/model_data.hpp"
+#include "hbm/body/shape_store.hpp"
 #include "hbm/io/model_json.hpp"
 #include "hbm/multibody/algorithms.hpp"
 #include "hbm/sim/occupant.hpp"
@@ -21,7 +23,7 @@ namespace {
 const char* kHelp =
     "usage: hbm model [--preset 5F|50M|95M | --sex male|female --stature M --mass KG\n"
     "                  --sitting-height-ratio R] [--json] [--export FILE] [--png FILE]\n"
-    "                  [--save FILE] [--modes N]\n"
+    "                  [--save FILE] [--modes N] [--write-shape-fits DIR]\n"
     "\n"
     "Builds the human body model of a body size (default: --preset 50M, the paper's 50th\n"
     "percentile male) and prints a summary.\n"
@@ -36,7 +38,11 @@ const char* kHelp =
     "                   contact, hands on the thighs, posture maintenance spine_hips, settled,\n"
     "                   at rest), the N eigenmodes of\n"
     "                   largest |lambda| with the joint coordinate and the load group each\n"
-    "                   belongs to, and the step an explicit integrator could take\n";
+    "                   belongs to, and the step an explicit integrator could take\n"
+    "  --write-shape-fits DIR  fit the skin's shape to the body size afresh (and its sex's\n"
+    "                   neck reference body) and write both fits to the store DIR\n"
+    "                   (hbm/body/shape_store.hpp; the shipped store: human/data/shape_fits/,\n"
+    "                   validation/tools/shape_fits.py)\n";
 
 // The stiffness audit (--modes N): see kHelp.
 void print_modes(const anthropometry::BodySize& size, int count) {
@@ -115,7 +121,7 @@ nlohmann::json vec(const Vec3& v) {
 }  // namespace
 
 int model_command(const std::vector<std::string>& args) {
-  std::optional<std::string> preset, sex, export_path, png_path, save_path;
+  std::optional<std::string> preset, sex, export_path, png_path, save_path, fits_dir;
   std::optional<double> stature, mass, ratio;
   bool json = false;
   int modes = 0;
@@ -143,6 +149,8 @@ int model_command(const std::vector<std::string>& args) {
       png_path = value();
     } else if (a == "--save") {
       save_path = value();
+    } else if (a == "--write-shape-fits") {
+      fits_dir = value();
     } else if (a == "--modes") {
       const double n = number(a, value());
       if (n < 1 || n > 1000 || n != std::floor(n))
@@ -170,6 +178,20 @@ int model_command(const std::vector<std::string>& args) {
   }
   if (modes > 0) {
     print_modes(size, modes);
+    return 0;
+  }
+  if (fits_dir) {
+    body::ShapeFitOptions o;
+    o.reuse = false;
+    o.write = *fits_dir;
+    const body::ModelData& md = *body::default_model_data();
+    const body::HumanBody hb = body::build_human(size, md, o);  // its fits and volume integrals
+    const body::ShapeFit& f = hb.shape;
+    std::printf(
+        "wrote the shape fits of %s (and its neck reference body) to %s: %s\n",
+        anthropometry::to_json(size).dump().c_str(), fits_dir->c_str(),
+        body::shape_fit_file_name(md, size, body::stored_neck_length_target(md, size)).c_str());
+    (void)f;
     return 0;
   }
 

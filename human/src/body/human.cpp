@@ -1,4 +1,5 @@
 #include "hbm/body/human.hpp"
+#include "hbm/body/shape_store.hpp"
 
 #include <algorithm>
 #include <array>
@@ -524,6 +525,11 @@ HumanBody build_human(const anthropometry::BodySize& size) {
 }
 
 HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) {
+  return build_human(size, md, ShapeFitOptions{});
+}
+
+HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md,
+                      const ShapeFitOptions& options) {
   const anthropometry::Limits limits = anthropometry::limits(size.sex, md.regressions);
   anthropometry::validate(size, limits);
   HumanBody h;
@@ -536,7 +542,8 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
   // regressions, not from the rig.
   // The skin's shape fitted to the body's dimensions (the template is const; its target cache is
   // guarded).
-  h.shape = fit_shape(md.skin, size, dims, neck_length_target(md.skin, size, md.regressions));
+  // (through the stores of fits: hbm/body/shape_store.hpp)
+  h.shape = body_shape_fit(md, size, options);
   skin::SkinMesh mesh = skin::pose_seated(skin::build_skin(md.skin, h.shape.targets));
   const skin::Skeleton& rig = mesh.skeleton;
   auto head_of = [&](const char* bone) { return rig.head[static_cast<size_t>(rig.at(bone))]; };
@@ -630,107 +637,8 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
         girdle = w, node_region[n] = r;
   }
 
-  // Volume integration on a regular grid over the STANDING skin (its rest posture, before
-  // posing: linear blend skinning loses volume at the flexed hips and knees, about 8 %, so the
-  // seated surface would under-weigh the thighs): the interior found column by column (parity of
-  // the crossings of a vertical ray); each cell carried to the seated, placed body by the bones of
-  // its nearest skin node (as that node is), then given to that node's segment (spine regions
-  // sliced by the carried cell's height, pelvis and thigh split by the hip plane). Cells are
-  // cubes of edge hc in the final (scaled) body.
-  for (size_t n = 0; n < mesh.nodes.size(); ++n)
-    if ((to_seated(mesh.rest_nodes[n], n) - mesh.nodes[n]).norm() > 1e-9)
-      throw std::logic_error("build_human: the skin's bone transforms do not reproduce its posing");
-  const double hc = 0.004;       // m, final cell edge
-  const double hr = hc / scale;  // the same edge on the unscaled standing skin
-  const std::vector<Vec3>& rest = mesh.rest_nodes;
-  const NearestPoint nearest(rest);
-  const skin::Box box = skin::bounding_box(rest);
-  const int nx = static_cast<int>(std::ceil(box.size().x() / hr));
-  const int ny = static_cast<int>(std::ceil(box.size().y() / hr));
-  // Regions on the canonical shape. By nearest node of the body's own skin, a cell's region moved
-  // with the body's shape: where a region's skin moves out (a thicker neck, fuller arms), the
-  // nodes of its neighbours become the nearest ones to the interior, and the region loses flesh
-  // as the body grows (T2 gave the base of the neck to the clavicles from 64 to 72 kg at 1.74 m;
-  // at 1.63 m a woman's T7 gave 12 % of its slice to the scapulae and the upper arms from 60 to
-  // 80 kg). Instead, each cell is carried to the canonical shape, the skin of
-  // the sex's mean target set (shape_targets with u = 0, standing, unscaled), by the skin's
-  // displacement from that shape interpolated at the cell (inverse squared distance weights of
-  // its kCanonNodes nearest nodes, evaluated on a lattice of kCanonStride cells and interpolated
-  // trilinearly), and takes the region of its nearest node there: the same point of the body
-  // belongs to the same segment whatever the body's size.
-  const std::vector<Vec3> canon =
-      skin::build_skin(md.skin, shape_targets(size.sex, std::vector<double>(kShapeParameters, 0.0)))
-          .rest_nodes;
-  if (canon.size() != rest.size())
-    throw std::logic_error("build_human: the canonical skin has another node count");
-  const NearestPoint nearest_canon(canon);
-  const double eps2 = 1e-6 / (scale * scale);  // (1 mm)^2 unscaled, keeps the weights finite
-  const auto displacement_at = [&](const Vec3& q) -> Vec3 {
-    std::array<size_t, kCanonNodes> ki;
-    std::array<double, kCanonNodes> kd;
-    nearest.nearest_k(q, ki, kd);
-    Vec3 d = Vec3::Zero();
-    double ws = 0.0;
-    for (size_t k = 0; k < kCanonNodes; ++k) {
-      const double w = 1.0 / (kd[k] + eps2);
-      d += w * (rest[ki[k]] - canon[ki[k]]);
-      ws += w;
-    }
-    return d / ws;
-  };
-  const double hl = kCanonStride * hr;  // lattice spacing, unscaled
-  const int lx = static_cast<int>(std::ceil(box.size().x() / hl)) + 2;
-  const int ly = static_cast<int>(std::ceil(box.size().y() / hl)) + 2;
-  const int lz = static_cast<int>(std::ceil(box.size().z() / hl)) + 2;
-  std::vector<Vec3> lattice(static_cast<size_t>(lx) * static_cast<size_t>(ly) *
-                            static_cast<size_t>(lz));
-  std::vector<char> lattice_done(lattice.size(), 0);
-  const auto displacement = [&](const Vec3& q) -> Vec3 {
-    const Vec3 u = (q - box.min) / hl;
-    const int i0 = std::clamp(static_cast<int>(std::floor(u.x())), 0, lx - 2);
-    const int j0 = std::clamp(static_cast<int>(std::floor(u.y())), 0, ly - 2);
-    const int k0 = std::clamp(static_cast<int>(std::floor(u.z())), 0, lz - 2);
-    const double fx = u.x() - i0, fy = u.y() - j0, fz = u.z() - k0;
-    Vec3 d = Vec3::Zero();
-    for (int c = 0; c < 8; ++c) {
-      const int i = i0 + (c & 1), j = j0 + ((c >> 1) & 1), k = k0 + ((c >> 2) & 1);
-      const size_t at =
-          (static_cast<size_t>(i) * static_cast<size_t>(ly) + static_cast<size_t>(j)) *
-              static_cast<size_t>(lz) +
-          static_cast<size_t>(k);
-      if (!lattice_done[at]) {
-        lattice[at] = displacement_at(box.min + Vec3(i, j, k) * hl);
-        lattice_done[at] = 1;
-      }
-      const double w = ((c & 1) ? fx : 1.0 - fx) * (((c >> 1) & 1) ? fy : 1.0 - fy) *
-                       (((c >> 2) & 1) ? fz : 1.0 - fz);
-      d += w * lattice[at];
-    }
-    return d;
-  };
-  std::vector<std::vector<double>> crossings(static_cast<size_t>(nx) * static_cast<size_t>(ny));
-  for (const auto& t : mesh.triangles) {
-    const Vec3 &a = rest[static_cast<size_t>(t[0])], &b = rest[static_cast<size_t>(t[1])],
-               &c = rest[static_cast<size_t>(t[2])];
-    const double x0 = std::min({a.x(), b.x(), c.x()}), x1 = std::max({a.x(), b.x(), c.x()});
-    const double y0 = std::min({a.y(), b.y(), c.y()}), y1 = std::max({a.y(), b.y(), c.y()});
-    const int i0 = std::max(0, static_cast<int>(std::floor((x0 - box.min.x()) / hr - 0.5)));
-    const int i1 = std::min(nx - 1, static_cast<int>(std::ceil((x1 - box.min.x()) / hr - 0.5)));
-    const int j0 = std::max(0, static_cast<int>(std::floor((y0 - box.min.y()) / hr - 0.5)));
-    const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((y1 - box.min.y()) / hr - 0.5)));
-    const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-    if (det == 0.0) continue;
-    for (int i = i0; i <= i1; ++i)
-      for (int j = j0; j <= j1; ++j) {
-        const double px = box.min.x() + (i + 0.5) * hr, py = box.min.y() + (j + 0.5) * hr;
-        const double u = ((b.x() - px) * (c.y() - py) - (c.x() - px) * (b.y() - py)) / det;
-        const double v = ((c.x() - px) * (a.y() - py) - (a.x() - px) * (c.y() - py)) / det;
-        const double w = 1.0 - u - v;
-        if (u < 0.0 || v < 0.0 || w < 0.0) continue;
-        crossings[static_cast<size_t>(i) * static_cast<size_t>(ny) + static_cast<size_t>(j)]
-            .push_back(u * a.z() + v * b.z() + w * c.z());
-      }
-  }
+  // The volume integrals (below) per segment, through the store of the body's derived data
+  // (hbm/body/shape_store.hpp): what a store holds for this body is read instead.
   struct Acc {
     double n = 0.0;          // cells
     Vec3 s = Vec3::Zero();   // sum of cell centres, m
@@ -741,136 +649,264 @@ HumanBody build_human(const anthropometry::BodySize& size, const ModelData& md) 
   std::map<std::string, int> seg_index;
   for (size_t i = 0; i < table.size(); ++i) seg_index[table[i].name] = static_cast<int>(i);
   std::vector<Acc> acc(table.size());
-  constexpr int kSliced = -1;      // the trunk's rig region: the column, sliced by height
-  constexpr int kNeckRegion = -2;  // the neck's: the column or the head (see c0c1 below)
-  std::vector<int> node_seg_index(mesh.nodes.size());
-  std::vector<char> node_trunk(mesh.nodes.size(), 0);
-  for (size_t n = 0; n < mesh.nodes.size(); ++n) {
-    const std::string& r = node_region[n];
-    node_trunk[n] = r == kTrunk;
-    node_seg_index[n] = r == kTrunk ? kSliced : r == kNeck ? kNeckRegion : seg_index.at(r);
-  }
-  const int pelvis_i = seg_index.at("pelvis");
-  const std::array<int, 2> thigh_i = {seg_index.at("left_thigh"), seg_index.at("right_thigh")};
-  std::array<Vec3, 2> hip_c, hip_axis;
-  for (int side = 0; side < 2; ++side) {
-    const std::string pre = side == 0 ? "left_" : "right_";
-    hip_c[static_cast<size_t>(side)] = sk.joint.at(pre + "thigh");
-    hip_axis[static_cast<size_t>(side)] =
-        (sk.joint.at(pre + "shank") - hip_c[static_cast<size_t>(side)]).normalized();
-  }
-  // The column's slices: pelvis below S1/L5, each vertebra L5 .. C1 between its lower joint and
-  // the next one up (C1 up to the C0C1 joint), the head above C0C1; a cell is split between
-  // slices by its height overlap.
-  const auto& spine = spine_bodies();
-  std::vector<int> slice_seg = {pelvis_i};
-  std::vector<double> slice_lo = {-std::numeric_limits<double>::infinity()};
-  std::vector<double> slice_hi = {sk.joint.at(spine[0]).z()};
-  for (size_t i = 0; i < 25; ++i) {  // L5 .. C1, head
-    slice_seg.push_back(seg_index.at(spine[i]));
-    slice_lo.push_back(sk.joint.at(spine[i]).z());
-    slice_hi.push_back(i + 1 < 25 ? sk.joint.at(spine[i + 1]).z()
-                                  : std::numeric_limits<double>::infinity());
-  }
-  // Head and neck: the rig's weights put the boundary between the head and the neck at the
-  // mesh's node spacing (2-3 cm, coarser than a cervical slice of about 1 cm), and where they put
-  // it moves with the shape targets: the corpulence target's flesh under the chin and over the
-  // throat is weighted to the head, so that, by nearest node, a heavier body gave more of the
-  // front of its neck to the head (60 to 90 kg at the 50M's stature: the head region took 79 then
-  // 113 cm^3 of the neck between 10 and 40 % of its height). The boundary is anatomical instead,
-  // and geometric, for every cell of the head's or the neck's rig region (the other regions keep
-  // theirs). In the sagittal plane: behind the C0C1 joint the horizontal through it (below the
-  // occipital condyles lies the nape, the suboccipital muscles over C1 and C2; the skull above); in
-  // front of it the line from the joint to the chin (the rig's jaw tail, a vertex of the chin): the
-  // lower border of the mandible from the chin to its angle, continued to the condyles, below
-  // which lie the submandibular and submental soft tissues, the front of the neck (the limit of
-  // head and neck in topographic anatomy runs along the margin and angle of the mandible to the
-  // mastoid process). A cell below the boundary goes to the column (sliced by height), one above
-  // it to the head; a cell the boundary crosses is shared by its height, so that the boundary
-  // moves smoothly with the body's shape.
-  const int head_i = seg_index.at("head");
-  const Vec3 c0c1 = sk.joint.at("head");
-  const Vec3 chin = mesh.skeleton.tail[static_cast<size_t>(mesh.skeleton.at("jaw"))];
-  if (!(chin.x() - c0c1.x() > 0.02) || !(chin.z() < c0c1.z()))
-    throw std::runtime_error("build_human: the skin's chin (x " + std::to_string(chin.x()) +
-                             ", z " + std::to_string(chin.z()) +
-                             " m) is not in front of and below the C0C1 joint");
-  const double jaw_slope = (chin.z() - c0c1.z()) / (chin.x() - c0c1.x());  // 1, dz/dx < 0
-  // m, the height of a (seated, placed) point above the head's boundary (negative below it)
-  const auto above_head_boundary = [&](const Vec3& p) {
-    return p.z() - c0c1.z() - jaw_slope * std::max(0.0, p.x() - c0c1.x());
-  };
-  const double z_l5 = sk.joint.at("L5").z();
-  const auto add = [&](int seg, double w, const Vec3& p) {
-    Acc& a = acc[static_cast<size_t>(seg)];
-    a.n += w;
-    a.s += w * p;
-    a.ss += w * p * p.transpose();
-  };
-  std::vector<double> share(slice_seg.size());
+  const double hc = 0.004;           // m, final cell edge
   const double cell = hc * hc * hc;  // m^3
   double volume = 0.0;
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j) {
-      auto& zs =
-          crossings[static_cast<size_t>(i) * static_cast<size_t>(ny) + static_cast<size_t>(j)];
-      if (zs.size() < 2) continue;
-      std::sort(zs.begin(), zs.end());
-      const double px = box.min.x() + (i + 0.5) * hr, py = box.min.y() + (j + 0.5) * hr;
-      for (size_t k = 0; k + 1 < zs.size(); k += 2) {
-        // The column's interior interval [zs[k], zs[k+1]] is exact: a cell it enters only in
-        // part counts for the part (fraction f of its height, centred on that part), so that a
-        // segment's volume does not jump by whole cells as the grid slides over the skin from
-        // one body size to the next.
-        const int k0 = static_cast<int>(std::floor((zs[k] - box.min.z()) / hr));
-        const int k1 = static_cast<int>(std::floor((zs[k + 1] - box.min.z()) / hr));
-        for (int kz = k0; kz <= k1; ++kz) {
-          const double c0 = box.min.z() + kz * hr;
-          const double z0 = std::max(zs[k], c0), z1 = std::min(zs[k + 1], c0 + hr);
-          if (!(z1 > z0)) continue;
-          const double f = (z1 - z0) / hr;  // 1, the cell's share inside the skin
-          const Vec3 pr(px, py, 0.5 * (z0 + z1));
-          const size_t best = nearest(pr);
-          const Vec3 p = to_seated(pr, best);
-          // The cell's region: its nearest node on the canonical shape (see canon above).
-          const size_t reg = nearest_canon(pr - displacement(pr));
-          // The region's segment. Hip: between the pelvis and a thigh the boundary is
-          // anatomical, the plane through the hip joint centre normal to the thigh's axis (de
-          // Leva's proximal thigh endpoint): flesh beyond it on that side is thigh, behind it
-          // pelvis. The trunk and neck column is sliced by the cell's height interval.
-          int seg = node_seg_index[reg];
-          if (seg == pelvis_i || seg == thigh_i[0] || seg == thigh_i[1] ||
-              (node_trunk[reg] && p.z() < z_l5)) {
-            const size_t side = p.y() >= 0.0 ? 0 : 1;
-            seg = (p - hip_c[side]).dot(hip_axis[side]) > 0.0 ? thigh_i[side] : pelvis_i;
-          }
-          // Head and neck (see c0c1 above): the part of a head- or neck-region cell below the
-          // head's boundary (by the cell's height, f hc) goes to the column, the rest to the head.
-          double column = seg == kSliced ? 1.0 : 0.0;
-          if (seg == head_i || seg == kNeckRegion) {
-            column = std::clamp(0.5 - above_head_boundary(p) / (f * hc), 0.0, 1.0);
-            seg = head_i;
-          }
-          if (column < 1.0) add(seg, f * (1.0 - column), p);
-          if (column > 0.0) {
-            // The column's part of the cell is its lower part (below the head's boundary).
-            const double lo = p.z() - 0.5 * f * hc, hi = lo + column * f * hc;
-            double total = 0.0;
-            for (size_t k = 0; k < slice_seg.size(); ++k) {
-              share[k] = std::max(0.0, std::min(hi, slice_hi[k]) - std::max(lo, slice_lo[k]));
-              total += share[k];
+  const auto integrate = [&] {
+    // Volume integration on a regular grid over the STANDING skin (its rest posture, before
+    // posing: linear blend skinning loses volume at the flexed hips and knees, about 8 %, so the
+    // seated surface would under-weigh the thighs): the interior found column by column (parity of
+    // the crossings of a vertical ray); each cell carried to the seated, placed body by the bones
+    // of its nearest skin node (as that node is), then given to that node's segment (spine regions
+    // sliced by the carried cell's height, pelvis and thigh split by the hip plane). Cells are
+    // cubes of edge hc in the final (scaled) body.
+    for (size_t n = 0; n < mesh.nodes.size(); ++n)
+      if ((to_seated(mesh.rest_nodes[n], n) - mesh.nodes[n]).norm() > 1e-9)
+        throw std::logic_error(
+            "build_human: the skin's bone transforms do not reproduce its posing");
+    const double hr = hc / scale;  // the same edge on the unscaled standing skin
+    const std::vector<Vec3>& rest = mesh.rest_nodes;
+    const NearestPoint nearest(rest);
+    const skin::Box box = skin::bounding_box(rest);
+    const int nx = static_cast<int>(std::ceil(box.size().x() / hr));
+    const int ny = static_cast<int>(std::ceil(box.size().y() / hr));
+    // Regions on the canonical shape. By nearest node of the body's own skin, a cell's region moved
+    // with the body's shape: where a region's skin moves out (a thicker neck, fuller arms), the
+    // nodes of its neighbours become the nearest ones to the interior, and the region loses flesh
+    // as the body grows (T2 gave the base of the neck to the clavicles from 64 to 72 kg at 1.74 m;
+    // at 1.63 m a woman's T7 gave 12 % of its slice to the scapulae and the upper arms from 60 to
+    // 80 kg). Instead, each cell is carried to the canonical shape, the skin of
+    // the sex's mean target set (shape_targets with u = 0, standing, unscaled), by the skin's
+    // displacement from that shape interpolated at the cell (inverse squared distance weights of
+    // its kCanonNodes nearest nodes, evaluated on a lattice of kCanonStride cells and interpolated
+    // trilinearly), and takes the region of its nearest node there: the same point of the body
+    // belongs to the same segment whatever the body's size.
+    const std::vector<Vec3> canon =
+        skin::build_skin(md.skin,
+                         shape_targets(size.sex, std::vector<double>(kShapeParameters, 0.0)))
+            .rest_nodes;
+    if (canon.size() != rest.size())
+      throw std::logic_error("build_human: the canonical skin has another node count");
+    const NearestPoint nearest_canon(canon);
+    const double eps2 = 1e-6 / (scale * scale);  // (1 mm)^2 unscaled, keeps the weights finite
+    const auto displacement_at = [&](const Vec3& q) -> Vec3 {
+      std::array<size_t, kCanonNodes> ki;
+      std::array<double, kCanonNodes> kd;
+      nearest.nearest_k(q, ki, kd);
+      Vec3 d = Vec3::Zero();
+      double ws = 0.0;
+      for (size_t k = 0; k < kCanonNodes; ++k) {
+        const double w = 1.0 / (kd[k] + eps2);
+        d += w * (rest[ki[k]] - canon[ki[k]]);
+        ws += w;
+      }
+      return d / ws;
+    };
+    const double hl = kCanonStride * hr;  // lattice spacing, unscaled
+    const int lx = static_cast<int>(std::ceil(box.size().x() / hl)) + 2;
+    const int ly = static_cast<int>(std::ceil(box.size().y() / hl)) + 2;
+    const int lz = static_cast<int>(std::ceil(box.size().z() / hl)) + 2;
+    std::vector<Vec3> lattice(static_cast<size_t>(lx) * static_cast<size_t>(ly) *
+                              static_cast<size_t>(lz));
+    std::vector<char> lattice_done(lattice.size(), 0);
+    const auto displacement = [&](const Vec3& q) -> Vec3 {
+      const Vec3 u = (q - box.min) / hl;
+      const int i0 = std::clamp(static_cast<int>(std::floor(u.x())), 0, lx - 2);
+      const int j0 = std::clamp(static_cast<int>(std::floor(u.y())), 0, ly - 2);
+      const int k0 = std::clamp(static_cast<int>(std::floor(u.z())), 0, lz - 2);
+      const double fx = u.x() - i0, fy = u.y() - j0, fz = u.z() - k0;
+      Vec3 d = Vec3::Zero();
+      for (int c = 0; c < 8; ++c) {
+        const int i = i0 + (c & 1), j = j0 + ((c >> 1) & 1), k = k0 + ((c >> 2) & 1);
+        const size_t at =
+            (static_cast<size_t>(i) * static_cast<size_t>(ly) + static_cast<size_t>(j)) *
+                static_cast<size_t>(lz) +
+            static_cast<size_t>(k);
+        if (!lattice_done[at]) {
+          lattice[at] = displacement_at(box.min + Vec3(i, j, k) * hl);
+          lattice_done[at] = 1;
+        }
+        const double w = ((c & 1) ? fx : 1.0 - fx) * (((c >> 1) & 1) ? fy : 1.0 - fy) *
+                         (((c >> 2) & 1) ? fz : 1.0 - fz);
+        d += w * lattice[at];
+      }
+      return d;
+    };
+    std::vector<std::vector<double>> crossings(static_cast<size_t>(nx) * static_cast<size_t>(ny));
+    for (const auto& t : mesh.triangles) {
+      const Vec3 &a = rest[static_cast<size_t>(t[0])], &b = rest[static_cast<size_t>(t[1])],
+                 &c = rest[static_cast<size_t>(t[2])];
+      const double x0 = std::min({a.x(), b.x(), c.x()}), x1 = std::max({a.x(), b.x(), c.x()});
+      const double y0 = std::min({a.y(), b.y(), c.y()}), y1 = std::max({a.y(), b.y(), c.y()});
+      const int i0 = std::max(0, static_cast<int>(std::floor((x0 - box.min.x()) / hr - 0.5)));
+      const int i1 = std::min(nx - 1, static_cast<int>(std::ceil((x1 - box.min.x()) / hr - 0.5)));
+      const int j0 = std::max(0, static_cast<int>(std::floor((y0 - box.min.y()) / hr - 0.5)));
+      const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((y1 - box.min.y()) / hr - 0.5)));
+      const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+      if (det == 0.0) continue;
+      for (int i = i0; i <= i1; ++i)
+        for (int j = j0; j <= j1; ++j) {
+          const double px = box.min.x() + (i + 0.5) * hr, py = box.min.y() + (j + 0.5) * hr;
+          const double u = ((b.x() - px) * (c.y() - py) - (c.x() - px) * (b.y() - py)) / det;
+          const double v = ((c.x() - px) * (a.y() - py) - (a.x() - px) * (c.y() - py)) / det;
+          const double w = 1.0 - u - v;
+          if (u < 0.0 || v < 0.0 || w < 0.0) continue;
+          crossings[static_cast<size_t>(i) * static_cast<size_t>(ny) + static_cast<size_t>(j)]
+              .push_back(u * a.z() + v * b.z() + w * c.z());
+        }
+    }
+    constexpr int kSliced = -1;      // the trunk's rig region: the column, sliced by height
+    constexpr int kNeckRegion = -2;  // the neck's: the column or the head (see c0c1 below)
+    std::vector<int> node_seg_index(mesh.nodes.size());
+    std::vector<char> node_trunk(mesh.nodes.size(), 0);
+    for (size_t n = 0; n < mesh.nodes.size(); ++n) {
+      const std::string& r = node_region[n];
+      node_trunk[n] = r == kTrunk;
+      node_seg_index[n] = r == kTrunk ? kSliced : r == kNeck ? kNeckRegion : seg_index.at(r);
+    }
+    const int pelvis_i = seg_index.at("pelvis");
+    const std::array<int, 2> thigh_i = {seg_index.at("left_thigh"), seg_index.at("right_thigh")};
+    std::array<Vec3, 2> hip_c, hip_axis;
+    for (int side = 0; side < 2; ++side) {
+      const std::string pre = side == 0 ? "left_" : "right_";
+      hip_c[static_cast<size_t>(side)] = sk.joint.at(pre + "thigh");
+      hip_axis[static_cast<size_t>(side)] =
+          (sk.joint.at(pre + "shank") - hip_c[static_cast<size_t>(side)]).normalized();
+    }
+    // The column's slices: pelvis below S1/L5, each vertebra L5 .. C1 between its lower joint and
+    // the next one up (C1 up to the C0C1 joint), the head above C0C1; a cell is split between
+    // slices by its height overlap.
+    const auto& spine = spine_bodies();
+    std::vector<int> slice_seg = {pelvis_i};
+    std::vector<double> slice_lo = {-std::numeric_limits<double>::infinity()};
+    std::vector<double> slice_hi = {sk.joint.at(spine[0]).z()};
+    for (size_t i = 0; i < 25; ++i) {  // L5 .. C1, head
+      slice_seg.push_back(seg_index.at(spine[i]));
+      slice_lo.push_back(sk.joint.at(spine[i]).z());
+      slice_hi.push_back(i + 1 < 25 ? sk.joint.at(spine[i + 1]).z()
+                                    : std::numeric_limits<double>::infinity());
+    }
+    // Head and neck: the rig's weights put the boundary between the head and the neck at the
+    // mesh's node spacing (2-3 cm, coarser than a cervical slice of about 1 cm), and where they put
+    // it moves with the shape targets: the corpulence target's flesh under the chin and over the
+    // throat is weighted to the head, so that, by nearest node, a heavier body gave more of the
+    // front of its neck to the head (60 to 90 kg at the 50M's stature: the head region took 79 then
+    // 113 cm^3 of the neck between 10 and 40 % of its height). The boundary is anatomical instead,
+    // and geometric, for every cell of the head's or the neck's rig region (the other regions keep
+    // theirs). In the sagittal plane: behind the C0C1 joint the horizontal through it (below the
+    // occipital condyles lies the nape, the suboccipital muscles over C1 and C2; the skull above);
+    // in front of it the line from the joint to the chin (the rig's jaw tail, a vertex of the
+    // chin): the lower border of the mandible from the chin to its angle, continued to the
+    // condyles, below which lie the submandibular and submental soft tissues, the front of the neck
+    // (the limit of head and neck in topographic anatomy runs along the margin and angle of the
+    // mandible to the mastoid process). A cell below the boundary goes to the column (sliced by
+    // height), one above it to the head; a cell the boundary crosses is shared by its height, so
+    // that the boundary moves smoothly with the body's shape.
+    const int head_i = seg_index.at("head");
+    const Vec3 c0c1 = sk.joint.at("head");
+    const Vec3 chin = mesh.skeleton.tail[static_cast<size_t>(mesh.skeleton.at("jaw"))];
+    if (!(chin.x() - c0c1.x() > 0.02) || !(chin.z() < c0c1.z()))
+      throw std::runtime_error("build_human: the skin's chin (x " + std::to_string(chin.x()) +
+                               ", z " + std::to_string(chin.z()) +
+                               " m) is not in front of and below the C0C1 joint");
+    const double jaw_slope = (chin.z() - c0c1.z()) / (chin.x() - c0c1.x());  // 1, dz/dx < 0
+    // m, the height of a (seated, placed) point above the head's boundary (negative below it)
+    const auto above_head_boundary = [&](const Vec3& p) {
+      return p.z() - c0c1.z() - jaw_slope * std::max(0.0, p.x() - c0c1.x());
+    };
+    const double z_l5 = sk.joint.at("L5").z();
+    const auto add = [&](int seg, double w, const Vec3& p) {
+      Acc& a = acc[static_cast<size_t>(seg)];
+      a.n += w;
+      a.s += w * p;
+      a.ss += w * p * p.transpose();
+    };
+    std::vector<double> share(slice_seg.size());
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < ny; ++j) {
+        auto& zs =
+            crossings[static_cast<size_t>(i) * static_cast<size_t>(ny) + static_cast<size_t>(j)];
+        if (zs.size() < 2) continue;
+        std::sort(zs.begin(), zs.end());
+        const double px = box.min.x() + (i + 0.5) * hr, py = box.min.y() + (j + 0.5) * hr;
+        for (size_t k = 0; k + 1 < zs.size(); k += 2) {
+          // The column's interior interval [zs[k], zs[k+1]] is exact: a cell it enters only in
+          // part counts for the part (fraction f of its height, centred on that part), so that a
+          // segment's volume does not jump by whole cells as the grid slides over the skin from
+          // one body size to the next.
+          const int k0 = static_cast<int>(std::floor((zs[k] - box.min.z()) / hr));
+          const int k1 = static_cast<int>(std::floor((zs[k + 1] - box.min.z()) / hr));
+          for (int kz = k0; kz <= k1; ++kz) {
+            const double c0 = box.min.z() + kz * hr;
+            const double z0 = std::max(zs[k], c0), z1 = std::min(zs[k + 1], c0 + hr);
+            if (!(z1 > z0)) continue;
+            const double f = (z1 - z0) / hr;  // 1, the cell's share inside the skin
+            const Vec3 pr(px, py, 0.5 * (z0 + z1));
+            const size_t best = nearest(pr);
+            const Vec3 p = to_seated(pr, best);
+            // The cell's region: its nearest node on the canonical shape (see canon above).
+            const size_t reg = nearest_canon(pr - displacement(pr));
+            // The region's segment. Hip: between the pelvis and a thigh the boundary is
+            // anatomical, the plane through the hip joint centre normal to the thigh's axis (de
+            // Leva's proximal thigh endpoint): flesh beyond it on that side is thigh, behind it
+            // pelvis. The trunk and neck column is sliced by the cell's height interval.
+            int seg = node_seg_index[reg];
+            if (seg == pelvis_i || seg == thigh_i[0] || seg == thigh_i[1] ||
+                (node_trunk[reg] && p.z() < z_l5)) {
+              const size_t side = p.y() >= 0.0 ? 0 : 1;
+              seg = (p - hip_c[side]).dot(hip_axis[side]) > 0.0 ? thigh_i[side] : pelvis_i;
             }
-            if (total > 0.0) {
-              for (size_t k = 0; k < slice_seg.size(); ++k)
-                if (share[k] > 0.0) add(slice_seg[k], f * column * share[k] / total, p);
-            } else {  // joints not ordered in height
-              add(seg_index.at(resolve(sk, node_region[reg], p.z())), f * column, p);
+            // Head and neck (see c0c1 above): the part of a head- or neck-region cell below the
+            // head's boundary (by the cell's height, f hc) goes to the column, the rest to the
+            // head.
+            double column = seg == kSliced ? 1.0 : 0.0;
+            if (seg == head_i || seg == kNeckRegion) {
+              column = std::clamp(0.5 - above_head_boundary(p) / (f * hc), 0.0, 1.0);
+              seg = head_i;
             }
+            if (column < 1.0) add(seg, f * (1.0 - column), p);
+            if (column > 0.0) {
+              // The column's part of the cell is its lower part (below the head's boundary).
+              const double lo = p.z() - 0.5 * f * hc, hi = lo + column * f * hc;
+              double total = 0.0;
+              for (size_t k = 0; k < slice_seg.size(); ++k) {
+                share[k] = std::max(0.0, std::min(hi, slice_hi[k]) - std::max(lo, slice_lo[k]));
+                total += share[k];
+              }
+              if (total > 0.0) {
+                for (size_t k = 0; k < slice_seg.size(); ++k)
+                  if (share[k] > 0.0) add(slice_seg[k], f * column * share[k] / total, p);
+              } else {  // joints not ordered in height
+                add(seg_index.at(resolve(sk, node_region[reg], p.z())), f * column, p);
+              }
+            }
+            volume += f * cell;
           }
-          volume += f * cell;
         }
       }
+  };
+  {
+    std::vector<double> flat;
+    if (read_volume_integrals(md, size, flat, options) && flat.size() == 13 * acc.size() + 1) {
+      for (size_t k = 0; k < acc.size(); ++k) {
+        const double* x = flat.data() + 13 * k;
+        acc[k].n = x[0];
+        acc[k].s = Vec3(x[1], x[2], x[3]);
+        for (int e = 0; e < 9; ++e) acc[k].ss(e / 3, e % 3) = x[4 + e];
+      }
+      volume = flat.back();
+    } else {
+      integrate();
+      flat.clear();
+      for (const Acc& a : acc) {
+        flat.push_back(a.n);
+        for (int e = 0; e < 3; ++e) flat.push_back(a.s[e]);
+        for (int e = 0; e < 9; ++e) flat.push_back(a.ss(e / 3, e % 3));
+      }
+      flat.push_back(volume);
+      store_volume_integrals(md, size, flat, options);
     }
+  }
   if (volume <= 0.0) throw std::runtime_error("build_human: the skin encloses no volume");
   h.density = size.mass / volume;
   double unscaled = 0.0;  // kg, the mass at the unscaled segment densities

@@ -88,14 +88,22 @@ namespace {
 // root: its path relative to root, its size and its bytes, in sorted path order.
 std::uint64_t directory_fingerprint(const std::filesystem::path& root) {
   std::vector<std::filesystem::path> files;
-  // seated_starts/ is left out: it holds results computed from the rest (seated-start stores,
-  // hbm/sim/occupant.hpp), keyed by this fingerprint.
+  // seated_starts/ and shape_fits/ are left out: they hold results computed from the rest
+  // (hbm/sim/occupant.hpp's seated-start stores, hbm/body/shape_store.hpp), keyed by this
+  // fingerprint.
   for (auto it = std::filesystem::recursive_directory_iterator(root);
        it != std::filesystem::recursive_directory_iterator(); ++it) {
-    if (it.depth() == 0 && it->is_directory() && it->path().filename() == "seated_starts") {
+    if (it.depth() == 0 && it->is_directory() &&
+        (it->path().filename() == "seated_starts" || it->path().filename() == "shape_fits")) {
       it.disable_recursion_pending();
       continue;
     }
+    // Documentation (*.md, *.txt, LICENSE*) is left out too: the model does not read it, and
+    // the FMU's resources/ (this folder with a README.txt) and the project's folder then have
+    // the same fingerprint, so that the stores serve both.
+    const std::string name = it->path().filename().string();
+    const std::string ext = it->path().extension().string();
+    if (ext == ".md" || ext == ".txt" || name.rfind("LICENSE", 0) == 0) continue;
     if (it->is_regular_file()) files.push_back(std::filesystem::relative(it->path(), root));
   }
   std::sort(files.begin(), files.end());

@@ -72,5 +72,10 @@ struct ModelData;
 HumanBody build_human(const anthropometry::BodySize& size, const ModelData& data);
 /// The same with default_model_data() (hbm::data_dir()).
 HumanBody build_human(const anthropometry::BodySize& size);
+/// The same as build_human(size, data) with the stores of the body's derived data
+/// (hbm/body/shape_store.hpp: the shape fits and the volume integrals) as `options` say:
+/// reused from them, or computed afresh and written to options.write. The same body either way.
+HumanBody build_human(const anthropometry::BodySize& size, const ModelData& data,
+                      const ShapeFitOptions& options);
 
 }  // namespace hbm::body

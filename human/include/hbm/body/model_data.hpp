@@ -54,9 +54,10 @@ struct ModelData {
   contact::BeltMaterial webbing;                // belts/webbing.json: belt force-strain
   forces::ThoraxData thorax;                    // thorax/thorax.json: the flexible thorax
   std::vector<InVivoFactors> in_vivo;           // joint_resistance/in_vivo.json
-  std::uint64_t fingerprint = 0;  // FNV-1a 64 of every file under root but seated_starts/
+  std::uint64_t fingerprint = 0;  // FNV-1a 64 of every file under root but seated_starts/,
+                                  // shape_fits/ and the documentation (*.md, *.txt, LICENSE*)
                                   // (sorted paths and their bytes): equal data, equal fingerprint
-                                  // (the seated-start cache and stores)
+                                  // (the seated-start and shape-fit caches and stores)
 };
 
 /// Reads every file of the model data from `root`. Throws std::runtime_error naming the missing

@@ -67,6 +67,7 @@
 // 50M: 1023 kg/m^3.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,13 @@ struct ShapeMeasure {
   std::string target_of;  // the ANSUR II dimension (or "stature", "mass / enclosed_density")
   double target = 0.0;    // m (m^3 for the volume)
   double achieved = 0.0;  // m (m^3), the fitted skin's value after the uniform scale
+};
+
+/// How the body's derived data (the shape fits, the volume integrals) go through their stores
+/// (hbm/body/shape_store.hpp).
+struct ShapeFitOptions {
+  bool reuse = true;            // false: compute afresh (the result still enters the cache)
+  std::filesystem::path write;  // a store what is computed here is written to; empty: none
 };
 
 struct ShapeFit {
