@@ -110,13 +110,19 @@ const VectorXd& aba(const Model& model, Data& d, const VectorXd& q, const Vector
                     const VectorXd& tau, const Vec3& a0) {
   check_configuration(model, q);
   check_vector(v, model.nv, "v (velocity)");
+  // Pass 1 (RBDA table 7.1), its kinematics: velocities, velocity-product accelerations.
+  kinematics_pose(model, d, q);
+  kinematics_motion(model, d, v, nullptr, Vec3::Zero());
+  return aba_after_kinematics(model, d, tau, a0);
+}
+
+const VectorXd& aba_after_kinematics(const Model& model, Data& d, const VectorXd& tau,
+                                     const Vec3& a0) {
   check_vector(tau, model.nv, "tau (joint force)");
   if (!a0.allFinite()) throw std::invalid_argument("a0 (base acceleration) is not finite");
   const int n = model.nbodies;
 
-  // Pass 1 (RBDA table 7.1): velocities, velocity-product accelerations, bias forces.
-  kinematics_pose(model, d, q);
-  kinematics_motion(model, d, v, nullptr, Vec3::Zero());
+  // Pass 1's bias forces.
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
     const Inertia& I = model.inertia[k];

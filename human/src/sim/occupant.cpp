@@ -1007,7 +1007,8 @@ class OccupantOde : public OdeSystem {
     const Model& m = m_.model();
     Vec3 a0 = Vec3::Zero();
     if (!loads(t, qn, v, u, tau_, data_, a0)) return false;
-    aba(m, data_, qn, v, tau_, a0);
+    // loads() ran forward_kinematics(qn, v) on data_ and changed only its external forces since.
+    aba_after_kinematics(m, data_, tau_, a0);
     qdd = data_.qdd;
     for (Eigen::Index i = 0; i < qdd.size(); ++i)
       if (!std::isfinite(qdd[i])) {

@@ -36,6 +36,11 @@ void forward_kinematics(const Model& model, Data& data, const VectorXd& q, const
 /// joint transmits (f_i = IA_i a_i + pA_i).
 const VectorXd& aba(const Model& model, Data& data, const VectorXd& q, const VectorXd& v,
                     const VectorXd& tau, const Vec3& a0);
+/// The same with the poses and velocities already in `data`, from forward_kinematics(model,
+/// data, q, v) with these q and v and nothing changed since but data.f_ext (the caller's
+/// promise: not checked): the kinematics are not computed again. The same result, bit for bit.
+const VectorXd& aba_after_kinematics(const Model& model, Data& data, const VectorXd& tau,
+                                     const Vec3& a0);
 
 /// Recursive Newton-Euler (RBDA table 5.1): data.tau = inverse dynamics for qdd, a0 and data.f_ext;
 /// data.f = the wrench each joint transmits to its body.
