@@ -113,6 +113,26 @@ TEST(Dynamics, AbaInvertsRneaWithExternalForces) {
   }
 }
 
+TEST(Dynamics, AbaAfterKinematicsIsAbaBitForBit) {
+  // The kinematics of forward_kinematics(q, v), then external forces set: the same accelerations
+  // and joint wrenches as aba's own kinematics give.
+  const Model m = fixtures::random_tree(55, 11);
+  Data d1(m), d2(m);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const State s = random_state(m, rng);
+  std::vector<Force> f(static_cast<size_t>(m.nbodies));
+  for (auto& x : f) x = Force{Vec3(u(rng), u(rng), u(rng)), Vec3(u(rng), u(rng), u(rng))};
+  const Vec3 a0 = base_acceleration(kGravity);
+  d1.f_ext = f;
+  const VectorXd qdd1 = aba(m, d1, s.q, s.v, s.tau, a0);
+  forward_kinematics(m, d2, s.q, s.v);
+  d2.f_ext = f;
+  const VectorXd qdd2 = aba_after_kinematics(m, d2, s.tau, a0);
+  EXPECT_TRUE(qdd1 == qdd2);
+  for (size_t k = 0; k < f.size(); ++k) EXPECT_TRUE(d1.f[k].vec() == d2.f[k].vec()) << k;
+}
+
 TEST(Dynamics, CrbaMatchesAbaAndIsSymmetricPositiveDefinite) {
   for (unsigned seed = 11; seed <= 14; ++seed) {
     const Model m = fixtures::random_tree(55, seed);
