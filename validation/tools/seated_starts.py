@@ -16,8 +16,6 @@ for byte, as the directory given (the shipped starts are what this build settles
 set-ups are the same (the integrator does not enter the key of an implicit settling) share one
 file. After --out, rebuild the FMU (cmake --build build) to ship them.
 """
-import argparse
-import filecmp
 import json
 import os
 import re
@@ -25,7 +23,10 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import store_check  # noqa: E402
+
+ROOT = store_check.ROOT
 
 
 def cases():
@@ -64,37 +65,10 @@ def settle_all(hbm, fmu, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    g = ap.add_mutually_exclusive_group(required=True)
-    g.add_argument("--out", help="directory the starts are written to")
-    g.add_argument("--check", help="directory of starts to compare with")
-    ap.add_argument("--hbm", default=os.path.join(ROOT, "build", "bin", "hbm"))
-    ap.add_argument("--fmu", help="the FMU to settle with (default: each case's)")
-    a = ap.parse_args()
-    if a.out:
-        if os.path.isdir(a.out):  # the stale starts go: only the current set-ups' stay
-            for f in os.listdir(a.out):
-                if f.endswith(".hbmseat"):
-                    os.remove(os.path.join(a.out, f))
-        settle_all(a.hbm, a.fmu, a.out)
-        n = len([f for f in os.listdir(a.out) if f.endswith(".hbmseat")])
-        print(f"wrote {n} seated starts to {a.out}")
-        return 0
-    with tempfile.TemporaryDirectory() as fresh:
-        settle_all(a.hbm, a.fmu, fresh)
-        want = sorted(f for f in os.listdir(fresh) if f.endswith(".hbmseat"))
-        have = sorted(f for f in os.listdir(a.check) if f.endswith(".hbmseat"))
-        ok = True
-        if want != have:
-            print(f"the starts differ in their files: settled {want}, stored {have}")
-            ok = False
-        for f in sorted(set(want) & set(have)):
-            same = filecmp.cmp(os.path.join(fresh, f), os.path.join(a.check, f), shallow=False)
-            print(f"{f}: {'the same' if same else 'DIFFERS from a fresh settling'}")
-            ok = ok and same
-        if not ok:
-            print("re-record with: validation/tools/seated_starts.py --out human/data/seated_starts")
-        return 0 if ok else 1
+    return store_check.main(
+        __doc__, "seated starts", [".hbmseat"], lambda a, d: settle_all(a.hbm, a.fmu, d),
+        "validation/tools/seated_starts.py --out human/data/seated_starts",
+        lambda ap: ap.add_argument("--fmu", help="the FMU to settle with (default: each case's)"))
 
 
 if __name__ == "__main__":

@@ -13,14 +13,13 @@ their fits to OUT:
 --check fits them into a temporary directory and exits 1 unless it holds the same files, byte
 for byte, as the directory given. After --out, rebuild the FMU (cmake --build build).
 """
-import argparse
-import filecmp
 import os
 import subprocess
 import sys
-import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import store_check  # noqa: E402
+
 PRESETS = ["5F", "50M", "95M"]
 
 
@@ -33,35 +32,9 @@ def fit_all(hbm, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    g = ap.add_mutually_exclusive_group(required=True)
-    g.add_argument("--out", help="directory the fits are written to")
-    g.add_argument("--check", help="directory of fits to compare with")
-    ap.add_argument("--hbm", default=os.path.join(ROOT, "build", "bin", "hbm"))
-    a = ap.parse_args()
-    if a.out:
-        if os.path.isdir(a.out):  # the stale fits go
-            for f in os.listdir(a.out):
-                if f.endswith(".json"):
-                    os.remove(os.path.join(a.out, f))
-        fit_all(a.hbm, a.out)
-        n = len([f for f in os.listdir(a.out) if f.endswith(".json")])
-        print(f"wrote {n} files (shape fits and volume integrals) to {a.out}")
-        return 0
-    with tempfile.TemporaryDirectory() as fresh:
-        fit_all(a.hbm, fresh)
-        want = sorted(f for f in os.listdir(fresh) if f.endswith(".json"))
-        have = sorted(f for f in os.listdir(a.check) if f.endswith(".json"))
-        ok = want == have
-        if not ok:
-            print(f"the fits differ in their files: fitted {want}, stored {have}")
-        for f in sorted(set(want) & set(have)):
-            same = filecmp.cmp(os.path.join(fresh, f), os.path.join(a.check, f), shallow=False)
-            print(f"{f}: {'the same' if same else 'DIFFERS from a fresh fit'}")
-            ok = ok and same
-        if not ok:
-            print("re-record with: validation/tools/shape_fits.py --out human/data/shape_fits")
-        return 0 if ok else 1
+    return store_check.main(__doc__, "shape fits and volume integrals", [".json"],
+                            lambda a, d: fit_all(a.hbm, d),
+                            "validation/tools/shape_fits.py --out human/data/shape_fits")
 
 
 if __name__ == "__main__":

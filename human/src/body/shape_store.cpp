@@ -40,16 +40,23 @@ std::string hex(std::uint64_t k) {
   return s;
 }
 
-nlohmann::json to_json(const ShapeFit& f, std::uint64_t key, const anthropometry::BodySize& size,
-                       double neck_length) {
+// A store file's format, version 1, key and body size.
+nlohmann::json file_head(const char* format, std::uint64_t key,
+                         const anthropometry::BodySize& size) {
   nlohmann::json j;
-  j["format"] = "hbm.shape_fit";
+  j["format"] = format;
   j["version"] = 1;
   j["key"] = hex(key);
   j["size"] = {{"sex", size.sex == anthropometry::Sex::Male ? "male" : "female"},
                {"stature", size.stature},
                {"mass", size.mass},
                {"sitting_height_ratio", size.sitting_height_ratio}};
+  return j;
+}
+
+nlohmann::json to_json(const ShapeFit& f, std::uint64_t key, const anthropometry::BodySize& size,
+                       double neck_length) {
+  nlohmann::json j = file_head("hbm.shape_fit", key, size);
   j["neck_length"] =
       std::isnan(neck_length) ? nlohmann::json(nullptr) : nlohmann::json(neck_length);
   j["targets"] = nlohmann::json::object();
@@ -215,14 +222,7 @@ void store_volume_integrals(const ModelData& md, const anthropometry::BodySize& 
     volume_cache().emplace(key, values);
   }
   if (options.write.empty()) return;
-  nlohmann::json j;
-  j["format"] = "hbm.volume_integrals";
-  j["version"] = 1;
-  j["key"] = hex(key);
-  j["size"] = {{"sex", size.sex == anthropometry::Sex::Male ? "male" : "female"},
-               {"stature", size.stature},
-               {"mass", size.mass},
-               {"sitting_height_ratio", size.sitting_height_ratio}};
+  nlohmann::json j = file_head("hbm.volume_integrals", key, size);
   j["layout"] =
       "per segment of segment_table(): cells, sum of centres (3, m), sum of outer products (9, "
       "m^2, row-major); then the volume (m^3)";
