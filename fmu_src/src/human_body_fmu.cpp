@@ -310,6 +310,12 @@ bool ensure_simulation(Instance& c, const char* fn) {
   Parameters p = c.params;
   if (c.tolerance_defined) p.integrator_rtol = c.tolerance;
   if (c.sim && p == c.model_params) return true;
+  if (p.seated_start_reuse != "on" && p.seated_start_reuse != "off") {  // before any work
+    fail(c, fn,
+         "parameter seated_start.reuse = '" + p.seated_start_reuse +
+             "' refused: not one of on, off");
+    return false;
+  }
   c.sim.reset();
   c.outputs.reset();
   if (!c.model || !(p == c.model_params)) {
@@ -474,12 +480,6 @@ bool ensure_simulation(Instance& c, const char* fn) {
     c.model_params = p;
   }
   hbm::sim::SeatedStartOptions start;
-  if (p.seated_start_reuse != "on" && p.seated_start_reuse != "off") {
-    fail(c, fn,
-         "parameter seated_start.reuse = '" + p.seated_start_reuse +
-             "' refused: not one of on, off");
-    return false;
-  }
   start.reuse = p.seated_start_reuse == "on";
   if (!p.seated_start_store.empty()) {
     start.read.push_back(p.seated_start_store);
