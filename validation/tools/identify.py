@@ -34,6 +34,7 @@ parameters as FMU parameters (validation/tools/sensitivity.py). --start FILE: a 
 start from. --from-result RESULT: no runs, only --write-data from that result. Python 3, no
 packages.
 """
+import argparse
 import concurrent.futures
 import json
 import math
@@ -151,41 +152,14 @@ def data_file(result):
 
 
 def main(argv):
-    case_path = os.path.join(ROOT, "validation", "cases", "nbdl_15g_frontal.json")
-    hbm = os.path.join(ROOT, "build", "bin", "hbm")
-    out = os.path.join(ROOT, "build", "identification")
-    jobs, budget, result_path, start_path, data_path, from_result = 2, 150, None, None, None, None
-    i = 1
-    while i < len(argv):
-        a = argv[i]
-        if a in ("-h", "--help"):
-            print(__doc__)
-            return 0
-        if a in ("--case", "--hbm", "--out", "--jobs", "--budget", "--result", "--start",
-                 "--write-data", "--from-result") and i + 1 < len(argv):
-            v = argv[i + 1]
-            if a == "--case":
-                case_path = os.path.abspath(v)
-            elif a == "--hbm":
-                hbm = os.path.abspath(v)
-            elif a == "--out":
-                out = os.path.abspath(v)
-            elif a == "--jobs":
-                jobs = int(v)
-            elif a == "--budget":
-                budget = int(v)
-            elif a == "--result":
-                result_path = os.path.abspath(v)
-            elif a == "--write-data":
-                data_path = os.path.abspath(v)
-            elif a == "--from-result":
-                from_result = os.path.abspath(v)
-            else:
-                start_path = os.path.abspath(v)
-            i += 2
-            continue
-        print(f"identify.py: unknown argument '{a}' (see --help)", file=sys.stderr)
-        return 2
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    sensitivity.common_arguments(ap, "identification")
+    ap.add_argument("--budget", type=int, default=150)
+    for opt in ("--result", "--start", "--write-data", "--from-result"):
+        ap.add_argument(opt, type=os.path.abspath)
+    a = ap.parse_args(argv[1:])
+    case_path, hbm, out, jobs, budget = a.case, a.hbm, a.out, a.jobs, a.budget
+    result_path, start_path, data_path, from_result = a.result, a.start, a.write_data, a.from_result
     if from_result:
         if not data_path:
             print("identify.py: --from-result needs --write-data", file=sys.stderr)

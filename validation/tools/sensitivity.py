@@ -15,6 +15,7 @@ table to DIR/sensitivity.md too. Example:
 
 The runs are independent processes, at most N at once (default 2). Python 3, no packages.
 """
+import argparse
 import concurrent.futures
 import json
 import os
@@ -67,43 +68,36 @@ def run(hbm, name, case, out):
     return name, chans, None
 
 
+def common_arguments(ap, out_name):
+    """The options sensitivity.py and identify.py share: --case, --hbm, --out, --jobs."""
+    ap.add_argument("--case", type=os.path.abspath,
+                    default=os.path.join(ROOT, "validation", "cases", "nbdl_15g_frontal.json"))
+    ap.add_argument("--hbm", type=os.path.abspath, default=os.path.join(ROOT, "build", "bin", "hbm"))
+    ap.add_argument("--out", type=os.path.abspath, default=os.path.join(ROOT, "build", out_name))
+    ap.add_argument("--jobs", type=int, default=2)
+
+
+def variant(text):
+    """NAME:KEY=VALUE[,KEY=VALUE...] -> (NAME, {KEY: value})."""
+    m = re.fullmatch(r"([A-Za-z0-9_.+-]+):(.+)", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"'{text}' is not NAME:KEY=VALUE[,KEY=VALUE...]")
+    ov = {}
+    for kv in m.group(2).split(","):
+        if "=" not in kv:
+            raise argparse.ArgumentTypeError(f"'{kv}' in '{text}' is not KEY=VALUE")
+        k, v = kv.split("=", 1)
+        ov[k] = parse_value(v)
+    return m.group(1), ov
+
+
 def main(argv):
-    case_path = os.path.join(ROOT, "validation", "cases", "nbdl_15g_frontal.json")
-    hbm = os.path.join(ROOT, "build", "bin", "hbm")
-    out = os.path.join(ROOT, "build", "sensitivity")
-    jobs = 2
-    variants = [("base", {})]
-    i = 1
-    while i < len(argv):
-        a = argv[i]
-        if a in ("-h", "--help"):
-            print(__doc__)
-            return 0
-        if a in ("--case", "--hbm", "--out", "--jobs") and i + 1 < len(argv):
-            v = argv[i + 1]
-            if a == "--case":
-                case_path = os.path.abspath(v)
-            elif a == "--hbm":
-                hbm = os.path.abspath(v)
-            elif a == "--out":
-                out = os.path.abspath(v)
-            else:
-                jobs = int(v)
-            i += 2
-            continue
-        m = re.fullmatch(r"([A-Za-z0-9_.+-]+):(.+)", a)
-        if not m:
-            print(f"sensitivity.py: '{a}' is not NAME:KEY=VALUE[,KEY=VALUE...]", file=sys.stderr)
-            return 2
-        ov = {}
-        for kv in m.group(2).split(","):
-            if "=" not in kv:
-                print(f"sensitivity.py: '{kv}' in '{a}' is not KEY=VALUE", file=sys.stderr)
-                return 2
-            k, v = kv.split("=", 1)
-            ov[k] = parse_value(v)
-        variants.append((m.group(1), ov))
-        i += 1
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    common_arguments(ap, "sensitivity")
+    ap.add_argument("variants", nargs="*", type=variant, metavar="NAME:KEY=VALUE[,...]")
+    a = ap.parse_args(argv[1:])
+    case_path, hbm, out, jobs = a.case, a.hbm, a.out, a.jobs
+    variants = [("base", {})] + a.variants
     with open(case_path) as f:
         base = json.load(f)
     os.makedirs(out, exist_ok=True)
