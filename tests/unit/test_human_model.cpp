@@ -423,6 +423,20 @@ TEST(HumanModel, ShippedJointResistanceBindsToEveryModelledJoint) {
   }
 }
 
+// The shipped store (human/data/shape_fits/) has every fit of the presets' bodies, the neck
+// reference bodies' included (whose neck measure has no target: a null in the file, which once
+// made the file unreadable, so that every model construction fitted that body again).
+TEST(HumanModel, ThePresetsBodiesAreBuiltWithoutFitting) {
+  const auto& data = body::default_model_data();
+  for (const char* name : {"5F", "50M", "95M"}) {
+    body::clear_shape_fit_cache();
+    const long before = body::shape_fits_computed();
+    const body::ShapeFit f = body::body_shape_fit(*data, anthropometry::preset(name));
+    EXPECT_EQ(body::shape_fits_computed(), before) << name << ": a fit was computed, not read";
+    EXPECT_FALSE(f.parameters.empty()) << name;
+  }
+}
+
 // The store of shape fits (hbm/body/shape_store.hpp): a fit written and read back is the computed
 // one bit for bit; a corrupted file is passed over and the fit computed again.
 TEST(HumanModel, AShapeFitStoreGivesTheFitBitForBit) {

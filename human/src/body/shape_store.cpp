@@ -1,6 +1,7 @@
 // Shape fits through a store; see hbm/body/shape_store.hpp.
 #include "hbm/body/shape_store.hpp"
 
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <fstream>
@@ -54,11 +55,20 @@ nlohmann::json file_head(const char* format, std::uint64_t key,
   return j;
 }
 
+// A number of a store file: null is NaN (JSON has no NaN; nlohmann writes it as null), so that
+// what to_json writes reads back (the reference body's neck measure has no target).
+nlohmann::json number(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
+double number(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
+// Fits computed by stored_fit in this process (shape_fits_computed()).
+std::atomic<long> g_fits_computed{0};
+
 nlohmann::json to_json(const ShapeFit& f, std::uint64_t key, const anthropometry::BodySize& size,
                        double neck_length) {
   nlohmann::json j = file_head("hbm.shape_fit", key, size);
-  j["neck_length"] =
-      std::isnan(neck_length) ? nlohmann::json(nullptr) : nlohmann::json(neck_length);
+  j["neck_length"] = number(neck_length);
   j["targets"] = nlohmann::json::object();
   for (const auto& [name, w] : f.targets) j["targets"][name] = w;
   j["parameters"] = f.parameters;
@@ -66,10 +76,10 @@ nlohmann::json to_json(const ShapeFit& f, std::uint64_t key, const anthropometry
   for (const ShapeMeasure& m : f.measures)
     j["measures"].push_back({{"name", m.name},
                              {"target_of", m.target_of},
-                             {"target", m.target},
-                             {"achieved", m.achieved}});
+                             {"target", number(m.target)},
+                             {"achieved", number(m.achieved)}});
   j["scale"] = f.scale;
-  j["rms_residual"] = f.rms_residual;
+  j["rms_residual"] = number(f.rms_residual);
   j["iterations"] = f.iterations;
   return j;
 }
@@ -88,9 +98,9 @@ std::optional<ShapeFit> read_fit(const std::filesystem::path& file, std::uint64_
     f.parameters = j.at("parameters").get<std::vector<double>>();
     for (const auto& m : j.at("measures"))
       f.measures.push_back({m.at("name").get<std::string>(), m.at("target_of").get<std::string>(),
-                            m.at("target").get<double>(), m.at("achieved").get<double>()});
+                            number(m.at("target")), number(m.at("achieved"))});
     f.scale = j.at("scale").get<double>();
-    f.rms_residual = j.at("rms_residual").get<double>();
+    f.rms_residual = number(j.at("rms_residual"));
     f.iterations = j.at("iterations").get<int>();
     for (const auto& [name, w] : f.targets)
       if (!std::isfinite(w)) return std::nullopt;
@@ -132,6 +142,7 @@ ShapeFit stored_fit(const ModelData& md, const anthropometry::BodySize& size, do
   }
   const ShapeFit f =
       fit_shape(md.skin, size, anthropometry::predict(size, md.regressions), neck_length);
+  g_fits_computed.fetch_add(1, std::memory_order_relaxed);
   {
     const std::lock_guard<std::mutex> lock(mutex);
     cache.emplace(key, f);
@@ -162,6 +173,8 @@ double stored_neck_length_target(const ModelData& md, const anthropometry::BodyS
   const auto& v2c = md.regressions.of(size.sex).regression("vertex_to_cervicale");
   return length * v2c(cervical_reference_body(size, md.regressions)) / v2c(ref);
 }
+
+long shape_fits_computed() { return g_fits_computed.load(std::memory_order_relaxed); }
 
 ShapeFit body_shape_fit(const ModelData& md, const anthropometry::BodySize& size,
                         const ShapeFitOptions& options) {

@@ -48,6 +48,9 @@ bool read_volume_integrals(const ModelData& md, const anthropometry::BodySize& s
 void store_volume_integrals(const ModelData& md, const anthropometry::BodySize& size,
                             const std::vector<double>& values, const ShapeFitOptions& options);
 
+/// The number of fits computed (not found in the cache or a store) in this process so far.
+long shape_fits_computed();
+
 /// Empties the process-wide cache of fits (for tests of the stores).
 void clear_shape_fit_cache();
 
