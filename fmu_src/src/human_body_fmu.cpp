@@ -820,7 +820,10 @@ fmi2Status fmi2Terminate(fmi2Component comp) {
               ") of this simulation, now at t = " + num(c.sim->state().time) +
               " s: " + std::to_string(st.steps) + " steps, " + std::to_string(st.failed_steps) +
               " rejected, " + std::to_string(st.rhs_evals) +
-              " evaluations of the equations of motion (Jacobians included)");
+              " evaluations of the equations of motion (Jacobians included)" +
+              (st.jacobians > 0 ? ", " + std::to_string(st.jacobians) + " Jacobians, " +
+                                      std::to_string(st.factorizations) + " LU factorisations"
+                                : std::string()));
     }
     c.state = State::Terminated;
     return fmi2OK;

@@ -166,10 +166,11 @@ bool ImplicitEuler::attempt(double t, double h, MechanicalState& x) {
 
 void Ros2::set_jacobian(const MatrixXd& J) {
   J_ = J;
+  Jqf_ = J_.leftCols(sys_.nv()).cast<float>();
   lus_.clear();
 }
 
-const Eigen::PartialPivLU<MatrixXd>& Ros2::factor(double h) {
+const Ros2::LU& Ros2::factor(double h) {
   for (const auto& [hh, lu] : lus_)
     if (hh == h) return lu;
   const int nv = sys_.nv(), na = sys_.na();
@@ -178,18 +179,21 @@ const Eigen::PartialPivLU<MatrixXd>& Ros2::factor(double h) {
   N.leftCols(nv) -= gh * gh * J_.leftCols(nv);
   N.diagonal().array() += 1.0;
   if (static_cast<int>(lus_.size()) >= kFactorizations) lus_.erase(lus_.begin());
-  lus_.emplace_back(h, Eigen::PartialPivLU<MatrixXd>(N));
+  lus_.emplace_back(h, LU(N.cast<float>()));
   ++factorizations_;
   return lus_.back().second;
 }
 
-void Ros2::solve(const Eigen::PartialPivLU<MatrixXd>& lu, double gh, const VectorXd& F,
-                 VectorXd& k) {
-  // F = (F_q, F_v, F_u): k_vu = N^-1 (F_vu + gh J_q F_q), k_q = F_q + gh k_v.
+void Ros2::solve(const LU& lu, double gh, const VectorXd& F, VectorXd& k) {
+  // F = (F_q, F_v, F_u): k_vu = N^-1 (F_vu + gh J_q F_q), k_q = F_q + gh k_v; J_q and N^-1 in
+  // single precision (see the header).
   const int nv = sys_.nv(), na = sys_.na();
-  rhs_ = F.tail(nv + na) + gh * (J_.leftCols(nv) * F.head(nv));
+  Fqf_ = F.head(nv).cast<float>();
+  rhsf_.noalias() = Jqf_ * Fqf_;
+  rhsf_ = (F.tail(nv + na) + gh * rhsf_.cast<double>()).cast<float>();
+  kf_ = lu.solve(rhsf_);
   k.resize(2 * nv + na);
-  k.tail(nv + na) = lu.solve(rhs_);
+  k.tail(nv + na) = kf_.cast<double>();
   k.head(nv) = F.head(nv) + gh * k.segment(nv, nv);
 }
 

@@ -1793,6 +1793,8 @@ Integrator::Stats OccupantSimulation::stats() const {
   s.steps += impl_->ros_stats.steps;
   s.rhs_evals += impl_->ros_stats.rhs_evals + impl_->ros.evaluations();
   s.failed_steps += impl_->ros_stats.failed_steps;
+  s.jacobians += impl_->ros_stats.jacobians;
+  s.factorizations += impl_->ros.factorizations();
   return s;
 }
 
@@ -1860,6 +1862,7 @@ void OccupantSimulation::advance_ros2(double t_end) {
     p.ros.set_jacobian(J);
     p.ros_base = base.serialize();
     p.ros_stats.rhs_evals += 2 * nv + na + 1;
+    ++p.ros_stats.jacobians;
   };
   OccupantState work = state_;  // the histories and inputs of this advance_to
   work.jacobian_base.clear();

@@ -141,7 +141,13 @@ class ImplicitEuler {
 /// [0 I 0; J], W reduces to the (nv + na) Newton matrix of ImplicitEuler at gamma h:
 ///   N k_vu = F_vu + gamma h J_q F_q,   k_q = F_q + gamma h k_v.
 /// The factorisations of N are kept per step size (at most kFactorizations) until the Jacobian
-/// changes.
+/// changes. N is factorised, and J_q applied, in single precision (the right-hand sides and the
+/// stages stay double): what W is exactly does not matter to a W-method, and the rounding is a
+/// perturbation of W of about 1e-7 relative, far below the Jacobian's own staleness (it is kept
+/// for up to kRosJacobianAge of simulated time, hbm/sim/occupant.cpp). The float matrices (J_q
+/// 220 x 211 and N's LU 220 x 220 for the 50th male: 380 KB together) fit the core's 1 MB
+/// second-level cache where the double ones (760 KB, with the double J kept for N) did not: the
+/// three solves of a step read them from memory. Measured on the NBDL case: see README "Speed".
 class Ros2 {
  public:
   static constexpr double kGamma = 1.7071067811865475;  // 1 + 1/sqrt(2)
@@ -159,14 +165,16 @@ class Ros2 {
   long factorizations() const { return factorizations_; }
 
  private:
-  const Eigen::PartialPivLU<Eigen::MatrixXd>& factor(double h);
-  void solve(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, double gh, const Eigen::VectorXd& F,
-             Eigen::VectorXd& k);
+  using LU = Eigen::PartialPivLU<Eigen::MatrixXf>;
+  const LU& factor(double h);
+  void solve(const LU& lu, double gh, const Eigen::VectorXd& F, Eigen::VectorXd& k);
   MechanicalSystem& sys_;
-  Eigen::MatrixXd J_;
-  std::vector<std::pair<double, Eigen::PartialPivLU<Eigen::MatrixXd>>> lus_;
+  Eigen::MatrixXd J_;    // (nv + na) x (2 nv + na): d(a, w)/d(dq, v, u)
+  Eigen::MatrixXf Jqf_;  // J_'s first nv columns (d(a, w)/d dq), single precision
+  std::vector<std::pair<double, LU>> lus_;
   long evaluations_ = 0, factorizations_ = 0;
-  Eigen::VectorXd F_, k1_, k2_, a_, w_, rhs_, dq_, v_, e_, ef_;
+  Eigen::VectorXd F_, k1_, k2_, a_, w_, dq_, v_, e_, ef_;
+  Eigen::VectorXf Fqf_, rhsf_, kf_;
   MechanicalState x2_;
 };
 

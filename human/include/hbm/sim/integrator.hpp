@@ -181,6 +181,8 @@ class Integrator {
     long steps = 0;         // successful internal steps
     long rhs_evals = 0;     // calls of OdeSystem::rhs (including those for Jacobians)
     long failed_steps = 0;  // rejected step attempts (error test or nonlinear solver failures)
+    long jacobians = 0;       // Jacobians built (ros2 only; 0 for the other methods)
+    long factorizations = 0;  // LU factorisations of the step matrix (ros2 only)
   };
   Stats stats() const;
 
