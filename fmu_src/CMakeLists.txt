@@ -41,6 +41,12 @@ list(JOIN static_files "|" static_files)
 # documentation/licences/); resources/ gets the whole human/data/ tree (data, SOURCE.md and licence
 # notes), laid out as there, and README.txt. Repackaged when any data file changes.
 find_program(HBM_ZIP zip REQUIRED)
+# Entries stored, not deflated (zip -n): the shared libraries and the gzipped data. Deflate saved
+# 11 MB of the binaries (20 MB stored, 9 MB deflated) but inflating them is most of a master's
+# unpacking: `unzip` of the FMU took 0.15-0.19 s deflated, 0.09-0.11 s stored, on this 2-core
+# machine (issue 23: hbm run's wall time includes it); the .gz files gain nothing from a second
+# deflate (1 %).
+set(HBM_FMU_STORED .gz:.so:.so.1:.so.2:.so.5:.so.7)
 find_program(HBM_READELF readelf REQUIRED)
 find_program(HBM_LDD ldd REQUIRED)
 find_program(HBM_PATCHELF patchelf REQUIRED)
@@ -70,7 +76,8 @@ add_custom_command(OUTPUT ${fmu}
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${HBM_DATA_DIR} ${stage}/resources
   COMMAND ${CMAKE_COMMAND} -E copy ${readme} ${stage}/resources/README.txt
   COMMAND ${CMAKE_COMMAND} -E rm -f ${fmu}
-  COMMAND ${HBM_ZIP} -q -X -r ${fmu} modelDescription.xml binaries resources documentation
+  COMMAND ${HBM_ZIP} -q -X -r -n ${HBM_FMU_STORED} ${fmu} modelDescription.xml binaries resources
+    documentation
   WORKING_DIRECTORY ${stage}
   DEPENDS HumanBody ${stage}/modelDescription.xml ${stage}/documentation/index.html ${readme}
     ${data_files} ${CMAKE_CURRENT_SOURCE_DIR}/bundle_libraries.cmake
