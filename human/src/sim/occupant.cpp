@@ -934,10 +934,16 @@ class OccupantOde : public OdeSystem {
   // non-finite stage in `diagnosis`; returns false then.
   bool loads(double t, const VectorXd& qn, const VectorXd& v, const VectorXd& u, VectorXd& tau,
              Data& d, Vec3& a0, EnvironmentLoads* env_loads = nullptr) {
+    forward_kinematics(m_.model(), d, qn, v);
+    return loads_after_kinematics(t, qn, v, u, tau, d, a0, env_loads);
+  }
+  // loads() with forward_kinematics(qn, v) already in d (the caller's promise).
+  bool loads_after_kinematics(double t, const VectorXd& qn, const VectorXd& v, const VectorXd& u,
+                              VectorXd& tau, Data& d, Vec3& a0,
+                              EnvironmentLoads* env_loads = nullptr) {
     const Model& m = m_.model();
     const auto on = [this](LoadGroup g) { return (groups & (1u << static_cast<int>(g))) != 0; };
     tau.setZero(m.nv);
-    forward_kinematics(m, d, qn, v);
     clear_external_forces(d);
     if (on(LoadGroup::JointResistance))
       m_.resistance().add_generalized_forces(qn, v, s_.resistance, tau);
@@ -2024,15 +2030,27 @@ OccupantEnergy OccupantSimulation::energy() const {
     OccupantOde& ode;
     ~Restore() { ode.groups = ~0u; }
   } restore{ode};
+  // The loads of one group at a time on the kinematics of (q, v), which no group changes:
+  // P_g = Q_g . v = tau_g . v + sum_k v_k . f_ext_k (body k's external wrench at its spatial
+  // velocity: (J^T f) . v = f . (J v)), and for a group with a base acceleration (gravity, which
+  // has no wrench) -g(q; a0) . v, g from rnea at rest with no acceleration. One rnea and one
+  // forward kinematics (above), not one of each per group.
+  const std::vector<Motion> vb = d.v;  // m/s, rad/s, body frames: rnea at rest overwrites d.v
   for (int g = 0; g < kLoadGroupCount; ++g) {
     ode.groups = 1u << g;
     ode.diagnosis.clear();
-    if (!ode.loads(state_.time, q, v, u, tau, d, a0))
+    if (!ode.loads_after_kinematics(state_.time, q, v, u, tau, d, a0))
       throw OccupantError("energy: " + std::string(load_group_name(static_cast<LoadGroup>(g))) +
                           ": " + ode.diagnosis);
-    // Q_g = tau_g + J^T f_g - g(q; a0_g): rnea at rest with no acceleration is g - J^T f.
-    const VectorXd Q = tau - rnea(m, d, q, zero, zero, a0);
-    e.power[static_cast<size_t>(g)] = Q.dot(v);
+    double P = tau.dot(v);
+    for (int b = 0; b < m.nbodies; ++b)
+      P += dot(vb[static_cast<size_t>(b)], d.f_ext[static_cast<size_t>(b)]);
+    if (a0 != Vec3::Zero()) {
+      clear_external_forces(d);  // the group's own wrenches are in P already
+      P -= rnea(m, d, q, zero, zero, a0).dot(v);
+      forward_kinematics(m, d, q, v);  // for the groups after this one
+    }
+    e.power[static_cast<size_t>(g)] = P;
     if (static_cast<LoadGroup>(g) == LoadGroup::JointResistance)
       for (int i = 0; i < m.nv; ++i)
         e.resistance_power[static_cast<size_t>(resistance_region(m, i))] += tau[i] * v[i];
