@@ -57,7 +57,9 @@ nlohmann::json file_head(const char* format, std::uint64_t key,
 
 // A number of a store file: null is NaN (JSON has no NaN; nlohmann writes it as null), so that
 // what to_json writes reads back (the reference body's neck measure has no target).
-nlohmann::json number(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
+nlohmann::json number(double x) {
+  return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x);
+}
 double number(const nlohmann::json& j) {
   return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
 }
@@ -174,7 +176,9 @@ double stored_neck_length_target(const ModelData& md, const anthropometry::BodyS
   return length * v2c(cervical_reference_body(size, md.regressions)) / v2c(ref);
 }
 
-long shape_fits_computed() { return g_fits_computed.load(std::memory_order_relaxed); }
+long shape_fits_computed() {
+  return g_fits_computed.load(std::memory_order_relaxed);
+}
 
 ShapeFit body_shape_fit(const ModelData& md, const anthropometry::BodySize& size,
                         const ShapeFitOptions& options) {

@@ -127,23 +127,36 @@ double max_plane_distance(const ConvexHull& h, const Vec3& x, int& face) {
 // The same for the narrow phase, which only needs the depth of a point inside: returns false as
 // soon as a face has x outside, trying first the face `hint` (the one that rejected the previous
 // node: neighbouring nodes tend to lie outside the same face), which it updates.
+// The planes are taken a block at a time (ConvexHull::plane_blocks), with the same arithmetic and
+// the same choices as one at a time: the first plane with x outside, the first of the largest
+// distances.
 bool inside_depth(const ConvexHull& h, const Vec3& x, int& hint, double& depth, int& face) {
+  constexpr int B = ConvexHull::kPlaneBlock;
   const auto n = static_cast<int>(h.planes.size());
   if (hint >= 0 && hint < n) {
     const Eigen::Vector4d& pl = h.planes[static_cast<size_t>(hint)];
-    if (pl.head<3>().dot(x) + pl[3] > 0.0) return false;
+    if (pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] + pl[3] > 0.0) return false;
   }
   double smax = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector4d& pl = h.planes[static_cast<size_t>(i)];
-    const double s = pl.head<3>().dot(x) + pl[3];
-    if (s > 0.0) {
-      hint = i;
+  const double* p = h.plane_blocks.data();
+  const auto blocks = static_cast<int>(h.plane_blocks.size()) / (4 * B);
+  for (int k = 0; k < blocks; ++k, p += 4 * B) {
+    double s[B];
+    for (int i = 0; i < B; ++i)
+      s[i] = p[i] * x[0] + p[B + i] * x[1] + p[2 * B + i] * x[2] + p[3 * B + i];
+    double m = s[0];
+    for (int i = 1; i < B; ++i) m = std::max(m, s[i]);
+    if (m > 0.0) {
+      int i = 0;
+      while (!(s[i] > 0.0)) ++i;
+      hint = k * B + i;
       return false;
     }
-    if (s > smax) {
-      smax = s;
-      face = i;
+    if (m > smax) {
+      int i = 0;
+      while (s[i] != m) ++i;
+      smax = m;
+      face = k * B + i;
     }
   }
   depth = -smax;
@@ -374,6 +387,16 @@ ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::str
       return q.head<3>().dot(f.n) > 1.0 - 1e-12 && std::abs(q[3] - f.d) <= eps;
     });
     if (!known) h.planes.emplace_back(f.n.x(), f.n.y(), f.n.z(), f.d);
+  }
+  constexpr int B = ConvexHull::kPlaneBlock;
+  const size_t blocks = (h.planes.size() + B - 1) / B;
+  h.plane_blocks.assign(4 * B * blocks, 0.0);
+  for (size_t i = 0; i < blocks * B; ++i) {
+    const size_t k = i / B, j = i % B;
+    const Eigen::Vector4d pl =
+        i < h.planes.size() ? h.planes[i] : Eigen::Vector4d(0.0, 0.0, 0.0, -1e300);
+    for (size_t c = 0; c < 4; ++c)
+      h.plane_blocks[4 * B * k + c * B + j] = pl[static_cast<Eigen::Index>(c)];
   }
   h.lo = h.hi = h.vertices.front();
   for (const Vec3& v : h.vertices) {

@@ -46,6 +46,11 @@ struct ConvexHull {
   Vec3 centre = Vec3::Zero();                 // m, body frame: the vertices' mean
   double radius = 0.0;                        // m, the largest vertex distance from the centre
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // m, body frame: the vertices' box
+  /// The planes again, in blocks of kPlaneBlock: (n_x, n_y, n_z, d) of each plane of a block
+  /// stored as four runs (1, 1, 1, m), padded with planes no point is outside of ((0, 0, 0,
+  /// -1e300)): the narrow phase's loop over the planes, a block at a time (vectorisable).
+  static constexpr int kPlaneBlock = 4;
+  std::vector<double> plane_blocks;
 };
 
 /// Builds the convex hull of points (m, any frame; at least 4 not coplanar). Throws
