@@ -16,9 +16,10 @@ namespace hbm::contact {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kMaxSlipSweeps = 50;         // Gauss-Seidel sweeps over the slip points, at most
-constexpr int kMaxBisection = 200;         // bisection steps per transfer, at most
-constexpr double kSweepTolerance = 1e-15;  // stop sweeping when |transfer| < this x total (1)
+constexpr int kMaxSlipSweeps = 50;            // Gauss-Seidel sweeps over the slip points, at most
+constexpr int kMaxBisection = 200;            // root-finding steps per transfer, at most
+constexpr double kSweepTolerance = 1e-12;     // stop sweeping when |transfer| < this x total (1)
+constexpr double kTransferTolerance = 1e-13;  // a transfer's bracket, x the two sides' material
 
 // The shortest text that reads back to x (e.g. "-5", "0.1").
 std::string num(double x) {
@@ -54,7 +55,14 @@ double strain(double L, double l) {
 // The material y >= 0 (m) to move from the low-tension side (length L_lo, material l_lo,
 // history em_lo) to the high-tension side (L_hi, l_hi, em_hi) so that
 // E_hi(l_hi + y) = ratio E_lo(l_lo - y), lengths fixed. Called when E_hi(l_hi) > ratio E_lo(l_lo);
-// h(y) = E_hi(l_hi + y) - ratio E_lo(l_lo - y) then falls monotonically from > 0; bisection.
+// h(y) = E_hi(l_hi + y) - ratio E_lo(l_lo - y) then falls monotonically from > 0. The root is
+// bracketed, [lo, hi] with h(lo) > 0 >= h(hi), and the bracket closed to adjacent doubles by the
+// Illinois variant of regula falsi (Dowell & Jarratt 1971, BIT 11:168: the retained end's value
+// halved when the same end moves twice, superlinear), with a bisection whenever the secant
+// point falls outside the bracket, until it is kTransferTolerance of the two sides' material
+// wide (bisection to adjacent doubles took about 55 evaluations of h per transfer, and the
+// sweeps to 1e-15 about 12 per update: the belts' slip was 2.5 % of an NBDL run, issue 23).
+// hi is returned: h(hi) <= 0, the high side never overtakes.
 double slip_transfer(const BeltMaterial& m, double L_hi, double l_hi, double em_hi, double L_lo,
                      double l_lo, double em_lo, double ratio) {
   auto h = [&](double y) {
@@ -66,13 +74,30 @@ double slip_transfer(const BeltMaterial& m, double L_hi, double l_hi, double em_
   // keep some material (its tension grows without bound as its material goes to 0).
   double hi = std::min(L_hi - l_hi, 0.999999 * l_lo);
   if (!(hi > 0.0)) return 0.0;
-  if (h(hi) > 0.0) return hi;  // degenerate (only with absurd strains): move what we may
-  for (int it = 0; it < kMaxBisection; ++it) {
-    const double mid = 0.5 * (lo + hi);
+  double h_hi = h(hi);
+  if (h_hi > 0.0) return hi;  // degenerate (only with absurd strains): move what we may
+  double h_lo = h(lo);
+  if (!(h_lo > 0.0)) return 0.0;  // no transfer within rounding
+  int moved = 0;                  // the end moved last: -1 lo, +1 hi
+  const double tol = kTransferTolerance * (l_hi + l_lo);
+  for (int it = 0; it < kMaxBisection && hi - lo > tol; ++it) {
+    double mid = hi - h_hi * (hi - lo) / (h_hi - h_lo);
+    if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
     if (mid <= lo || mid >= hi) break;
-    (h(mid) > 0.0 ? lo : hi) = mid;
+    const double h_mid = h(mid);
+    if (h_mid > 0.0) {
+      lo = mid;
+      h_lo = h_mid;
+      if (moved == -1) h_hi *= 0.5;
+      moved = -1;
+    } else {
+      hi = mid;
+      h_hi = h_mid;
+      if (moved == +1) h_lo *= 0.5;
+      moved = +1;
+    }
   }
-  return hi;  // h(hi) <= 0 <= h(lo), |hi - lo| one ulp: the bound holds (to rounding)
+  return hi;  // h(hi) <= 0 < h(lo), hi - lo <= tol: the bound holds
 }
 
 // Checked number reading for belt_material_from_json.
