@@ -517,23 +517,51 @@ void Disk::bounds(double /*max_depth*/, Vec3& lo, Vec3& hi) const {
 // ---------------------------------------------------------------------------------------------
 // NodeSet
 
+void NodeSet::pack() {
+  carriers.clear();
+  first.assign(1, 0);
+  for (const Node& node : nodes) {
+    for (size_t i = 0; i < node.body.size(); ++i)
+      carriers.push_back(Carrier{node.local[i], node.weight[i], node.body[i]});
+    first.push_back(static_cast<int>(carriers.size()));
+  }
+}
+
 Vec3 NodeSet::position(const Data& data, int k) const {
-  const Node& node = nodes[static_cast<size_t>(k)];
   Vec3 p = Vec3::Zero();
+  if (packed()) {
+    const auto j = static_cast<size_t>(k);
+    for (auto c = carriers.begin() + first[j], e = carriers.begin() + first[j + 1]; c != e; ++c)
+      p += c->weight * point_position(data, c->body, c->local);
+    return p;
+  }
+  const Node& node = nodes[static_cast<size_t>(k)];
   for (size_t i = 0; i < node.body.size(); ++i)
     p += node.weight[i] * point_position(data, node.body[i], node.local[i]);
   return p;
 }
 
 Vec3 NodeSet::velocity(const Data& data, int k) const {
-  const Node& node = nodes[static_cast<size_t>(k)];
   Vec3 v = Vec3::Zero();
+  if (packed()) {
+    const auto j = static_cast<size_t>(k);
+    for (auto c = carriers.begin() + first[j], e = carriers.begin() + first[j + 1]; c != e; ++c)
+      v += c->weight * point_velocity(data, c->body, c->local);
+    return v;
+  }
+  const Node& node = nodes[static_cast<size_t>(k)];
   for (size_t i = 0; i < node.body.size(); ++i)
     v += node.weight[i] * point_velocity(data, node.body[i], node.local[i]);
   return v;
 }
 
 void NodeSet::add_force(Data& data, int k, const Vec3& F) const {
+  if (packed()) {
+    const auto j = static_cast<size_t>(k);
+    for (auto c = carriers.begin() + first[j], e = carriers.begin() + first[j + 1]; c != e; ++c)
+      add_point_force(data, c->body, c->local, c->weight * F);
+    return;
+  }
   const Node& node = nodes[static_cast<size_t>(k)];
   for (size_t i = 0; i < node.body.size(); ++i)
     add_point_force(data, node.body[i], node.local[i], node.weight[i] * F);

@@ -288,11 +288,6 @@ const MatrixXd& crba(const Model& model, Data& d, const VectorXd& q) {
   return M;
 }
 
-Vec3 point_position(const Data& data, int body, const Vec3& point) {
-  const auto k = static_cast<size_t>(body);
-  return data.p_base[k] + data.R_base[k] * point;
-}
-
 Vec3 point_velocity(const Data& data, int body, const Vec3& point) {
   const auto k = static_cast<size_t>(body);
   const Motion& v = data.v[k];

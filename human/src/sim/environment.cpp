@@ -111,6 +111,7 @@ contact::NodeSet make_nodes(const body::HumanBody& h) {
     n.local = h.attachment[k].local;
     n.area = h.skin.areas[k];
   }
+  ns.pack();
   return ns;
 }
 

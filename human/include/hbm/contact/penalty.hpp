@@ -199,6 +199,24 @@ struct NodeSet {
   Vec3 velocity(const Data& data, int k) const;
   /// Adds force F (N, base coordinates) on node k to data.f_ext, split by the weights.
   void add_force(Data& data, int k, const Vec3& F) const;
+
+  /// Copies the nodes' carriers into one contiguous table, which position, velocity and
+  /// add_force then read: the same sums in the same order, so the same results bit for bit,
+  /// without a node's three separately allocated vectors (the contact's evaluation of node
+  /// positions was half of BM_SeatSurfaces, issue 23). Call it again after changing `nodes`
+  /// (a table of another node count is not used).
+  void pack();
+
+  struct Carrier {
+    Vec3 local = Vec3::Zero();  // m, the node in the body's frame
+    double weight = 0.0;        // 1
+    int body = -1;              // body index (Model)
+  };
+  std::vector<Carrier> carriers;  // pack(): node k's carriers are [first[k], first[k + 1])
+  std::vector<int> first;         // pack(): (nodes + 1) offsets into carriers
+
+ private:
+  bool packed() const { return first.size() == nodes.size() + 1; }
 };
 
 /// Largest penetration per node of one contact pair, for the unloading curve (m, 0 = none).

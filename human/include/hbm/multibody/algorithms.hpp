@@ -58,8 +58,12 @@ const MatrixXd& crba(const Model& model, Data& data, const VectorXd& q);
 /// coordinates, m). Needs forward_kinematics(q) first.
 MatrixXd point_jacobian(const Model& model, const Data& data, int body, const Vec3& point);
 
-/// Position (m, base coordinates) of a point on a body. Needs forward_kinematics(q).
-Vec3 point_position(const Data& data, int body, const Vec3& point);
+/// Position (m, base coordinates) of a point on a body. Needs forward_kinematics(q). Inline: the
+/// contact's inner loops call it for every skin node they look at.
+inline Vec3 point_position(const Data& data, int body, const Vec3& point) {
+  const auto k = static_cast<size_t>(body);
+  return data.p_base[k] + data.R_base[k] * point;
+}
 /// Velocity (m/s, base coordinates) of a point on a body. Needs forward_kinematics(q, v).
 Vec3 point_velocity(const Data& data, int body, const Vec3& point);
 /// Acceleration (m/s^2, base coordinates) of a point on a body, relative to the base frame (a0
