@@ -768,3 +768,54 @@ TEST(ContactLawIo, ValidateNamesTheField) {
   ContactHistory wrong{std::vector<double>(3, 0.0)};
   EXPECT_THROW(ok.apply(data, wrong), std::invalid_argument);
 }
+
+// ----------------------------------------------------------------------------------------------
+// 7. A packed node set (NodeSet::pack) gives the positions, velocities and forces of the nodes'
+// own carrier lists bit for bit, also for nodes carried by several bodies.
+
+TEST(NodeSetTest, PackedCarriersGiveTheSameResultsBitForBit) {
+  ModelBuilder mb;
+  mb.add_body(cube_spec("a", 2.0, 0.1));
+  BodySpec bs = cube_spec("b", 1.0, 0.05);
+  bs.parent = "a";
+  bs.joint = JointType::Spherical;
+  bs.placement = Transform::translation(Vec3(0.0, 0.0, 0.2));
+  mb.add_body(bs);
+  const Model model = mb.build();
+  Data d(model);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd q = model.neutral_configuration(), v(model.nv);
+  for (Eigen::Index i = 0; i < q.size(); ++i) q[i] += 0.3 * u(rng);
+  normalize_configuration(model, q);
+  for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = u(rng);
+  forward_kinematics(model, d, q, v);
+  NodeSet set;
+  for (int k = 0; k < 20; ++k) {
+    NodeSet::Node n;
+    const double w = 0.5 + 0.5 * u(rng);
+    n.body = k % 3 == 0 ? std::vector<int>{1} : std::vector<int>{0, 1};
+    n.weight = k % 3 == 0 ? std::vector<double>{1.0} : std::vector<double>{w, 1.0 - w};
+    for (size_t i = 0; i < n.body.size(); ++i) n.local.emplace_back(u(rng), u(rng), u(rng));
+    n.area = 1e-4;
+    set.nodes.push_back(n);
+  }
+  NodeSet packed = set;
+  packed.pack();
+  ASSERT_EQ(packed.first.size(), set.nodes.size() + 1);
+  Data d1 = d, d2 = d;
+  clear_external_forces(d1);
+  clear_external_forces(d2);
+  for (int k = 0; k < set.size(); ++k) {
+    EXPECT_EQ(set.position(d, k), packed.position(d, k)) << k;
+    EXPECT_EQ(set.velocity(d, k), packed.velocity(d, k)) << k;
+    const Vec3 F(u(rng), u(rng), u(rng));
+    set.add_force(d1, k, F);
+    packed.add_force(d2, k, F);
+  }
+  for (int b = 0; b < model.nbodies; ++b)
+    EXPECT_EQ(d1.f_ext[static_cast<size_t>(b)].vec(), d2.f_ext[static_cast<size_t>(b)].vec()) << b;
+  // A node added after pack(): the table is not used (another node count), the lists are.
+  packed.nodes.push_back(set.nodes.front());
+  EXPECT_EQ(packed.position(d, set.size()), set.position(d, 0));
+}
