@@ -1146,6 +1146,7 @@ struct OccupantSimulation::Impl {
   ImplicitEuler euler;                 // the seated start's relaxation
   Ros2 ros{mech};                      // integrator.method ros2
   std::vector<std::uint8_t> ros_base;  // the base state of ros's Jacobian (serialized)
+  double ros_base_time = 0.0;          // s, that state's time
   Integrator::Stats ros_stats;         // ros2's work (steps, evaluations, rejected steps)
 
   // The state s moved to time t with y = [q; v; u] and the integrator's next step h_next, its
@@ -1867,6 +1868,7 @@ void OccupantSimulation::advance_ros2(double t_end) {
                           "; the state stays at t = " + str(state_.time));
     p.ros.set_jacobian(J);
     p.ros_base = base.serialize();
+    p.ros_base_time = base.time;
     p.ros_stats.rhs_evals += 2 * nv + na + 1;
     ++p.ros_stats.jacobians;
   };
@@ -1885,9 +1887,9 @@ void OccupantSimulation::advance_ros2(double t_end) {
   if (state_.jacobian_base.empty()) {
     rebuild_here();
   } else {
-    const OccupantState base = OccupantState::deserialize(state_.jacobian_base);
-    if (!p.ros.has_jacobian() || p.ros_base != state_.jacobian_base) build(base);
-    base_time = base.time;
+    if (!p.ros.has_jacobian() || p.ros_base != state_.jacobian_base)
+      build(OccupantState::deserialize(state_.jacobian_base));  // after a restore or a reset
+    base_time = p.ros_base_time;
   }
   // Steps of span / 2^k (span = t_end - t at the start): the sizes repeat from one
   // communication step to the next, and so do their factorisations (Ros2 keeps them per size).
