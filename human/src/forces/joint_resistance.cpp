@@ -91,21 +91,10 @@ namespace {
 
 // The reference of a joint in use: C, and D = C^-1 S (see the header comment), normalised; whether
 // both are the identity (then the plain formulas apply, bit for bit as without a reference).
-struct Ref {
-  Quat C, D;
-  Mat3 C_m, D_m;  // the same as rotation matrices
-  bool identity = true;
-};
+using Ref = JointResistance::Frames;
 
 Ref reference_of(const JointResistance& r) {
-  Ref f;
-  f.identity = r.frame.coeffs() == Quat::Identity().coeffs() &&
-               r.reference.coeffs() == Quat::Identity().coeffs();
-  f.C = r.frame.normalized();
-  f.D = f.C.conjugate() * r.reference.normalized();
-  f.C_m = f.C.toRotationMatrix();
-  f.D_m = f.D.toRotationMatrix();
-  return f;
+  return r.frames();
 }
 
 // phi = log(C R(q) C^-1 S) = log(C R(q) D).
@@ -140,9 +129,27 @@ Eigen::VectorXd JointResistance::deflections(const Eigen::Ref<const Eigen::Vecto
   return x;
 }
 
+JointResistance::Frames JointResistance::frames() const {
+  Frames f;
+  f.identity = frame.coeffs() == Quat::Identity().coeffs() &&
+               reference.coeffs() == Quat::Identity().coeffs();
+  f.C = frame.normalized();
+  f.D = f.C.conjugate() * reference.normalized();
+  f.C_m = f.C.toRotationMatrix();
+  f.D_m = f.D.toRotationMatrix();
+  return f;
+}
+
 void JointResistance::generalized_force(const Eigen::Ref<const Eigen::VectorXd>& q,
                                         const Eigen::Ref<const Eigen::VectorXd>& v,
                                         const JointHistory& h,
+                                        Eigen::Ref<Eigen::VectorXd> tau) const {
+  generalized_force(q, v, h, frames(), tau);
+}
+
+void JointResistance::generalized_force(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& v,
+                                        const JointHistory& h, const Frames& f,
                                         Eigen::Ref<Eigen::VectorXd> tau) const {
   if (static_cast<int>(h.size()) != size())
     throw std::invalid_argument("joint resistance '" + joint + "': history has the wrong size");
@@ -153,7 +160,6 @@ void JointResistance::generalized_force(const Eigen::Ref<const Eigen::VectorXd>&
     case ResistanceKind::Spherical:
     case ResistanceKind::SixDof: {
       const int r0 = kind == ResistanceKind::SixDof ? 3 : 0;  // first rotational law
-      const Ref f = reference_of(*this);
       const Vec3 phi = anatomical_rotation_vector(f, quat_from(q, r0));
       const Mat3 Jinv = inverse_right_jacobian(phi);
       // omega_A = D^T omega (the child's anatomical frame), phidot = Jr^-1 omega_A.
@@ -275,7 +281,8 @@ ResistanceSet::ResistanceSet(const Model& model, std::vector<JointResistance> re
                                   "the joint type '" + std::string(joint_type_name(t)) + "'");
     if (joint_nq(t) != nq_of(r.kind) || joint_nv(t) != r.size())
       throw std::invalid_argument("joint resistance '" + r.joint + "': coordinate count mismatch");
-    entries_.push_back({std::move(r), body, model.q_index[body], model.v_index[body]});
+    const JointResistance::Frames fr = r.frames();
+    entries_.push_back({std::move(r), fr, body, model.q_index[body], model.v_index[body]});
   }
 }
 
@@ -293,13 +300,13 @@ void ResistanceSet::add_generalized_forces(const Eigen::VectorXd& q, const Eigen
     throw std::invalid_argument("ResistanceSet: q, v or tau has the wrong size");
   if (state.joints.size() != entries_.size())
     throw std::invalid_argument("ResistanceSet: state has the wrong number of joints");
-  Eigen::VectorXd t(6);
+  Eigen::Matrix<double, 6, 1> t;
   for (size_t i = 0; i < entries_.size(); ++i) {
     const Entry& e = entries_[i];
     const int n = e.res.size();
     const int nq = nq_of(e.res.kind);
     e.res.generalized_force(q.segment(e.q_index, nq), v.segment(e.v_index, n), state.joints[i],
-                            t.head(n));
+                            e.frames, t.head(n));
     tau.segment(e.v_index, n) += t.head(n);
   }
 }

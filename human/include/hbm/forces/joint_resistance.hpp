@@ -149,6 +149,18 @@ struct JointResistance {
   void generalized_force(const Eigen::Ref<const Eigen::VectorXd>& q_joint,
                          const Eigen::Ref<const Eigen::VectorXd>& v_joint, const JointHistory& h,
                          Eigen::Ref<Eigen::VectorXd> tau) const;
+
+  /// The frame and reference as the laws use them (normalised; D = C^-1 S), computed once.
+  struct Frames {
+    Quat C = Quat::Identity(), D = Quat::Identity();
+    Mat3 C_m = Mat3::Identity(), D_m = Mat3::Identity();  // the same as rotation matrices
+    bool identity = true;                                 // frame and reference the identity
+  };
+  Frames frames() const;
+  /// generalized_force with frames() given (what ResistanceSet keeps per joint): the same result.
+  void generalized_force(const Eigen::Ref<const Eigen::VectorXd>& q_joint,
+                         const Eigen::Ref<const Eigen::VectorXd>& v_joint, const JointHistory& h,
+                         const Frames& f, Eigen::Ref<Eigen::VectorXd> tau) const;
   /// Record the accepted configuration in h (once per accepted step; see characteristic.hpp).
   void update_history(const Eigen::Ref<const Eigen::VectorXd>& q_joint, JointHistory& h) const;
 };
@@ -201,9 +213,10 @@ class ResistanceSet {
  private:
   struct Entry {
     JointResistance res;
-    int body = -1;    // body index whose joint this is
-    int q_index = 0;  // first q index of the joint
-    int v_index = 0;  // first v index of the joint
+    JointResistance::Frames frames;  // res.frames()
+    int body = -1;                   // body index whose joint this is
+    int q_index = 0;                 // first q index of the joint
+    int v_index = 0;                 // first v index of the joint
   };
   std::vector<Entry> entries_;
   int nq_ = 0, nv_ = 0;  // sizes of the model's q and v
