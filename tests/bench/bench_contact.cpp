@@ -8,7 +8,7 @@
 //   BM_Environment       all of Environment::apply: seat surfaces, belts, body-part contact
 //   BM_SeatSurfaces      the skin contacts of cushion and back only
 //   BM_Belts             the five harness belts only
-//   BM_InternalContact   body-part contact only (broad, GJK mid and narrow phase)
+//   BM_InternalContact   body-part contact only (broad, mid: separating axes then GJK, narrow)
 //   BM_JointResistance   the lumped joint resistance of the 37 joints
 //   BM_Aba               the articulated-body algorithm (loads given)
 // Run: build/bin/hbm_bench_contact (--benchmark_filter=... as usual). Compare the figures of one
@@ -125,6 +125,7 @@ void BM_InternalContact(benchmark::State& st) {
   st.counters["pairs"] = static_cast<double>(e.internal()->pairs().size());
   st.counters["pairs_broad"] = stats.pairs_broad;
   st.counters["pairs_mid"] = stats.pairs_mid;
+  st.counters["pairs_gjk"] = stats.pairs_gjk;
   st.counters["nodes_tested"] = stats.nodes_tested;
   st.counters["nodes_active"] = stats.nodes_active;
 }

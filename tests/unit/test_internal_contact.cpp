@@ -7,7 +7,9 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -95,6 +97,55 @@ TEST(ConvexHull, DegenerateInputThrows) {
   for (int i = 0; i < 10; ++i) line.emplace_back(i, 2.0 * i, 0.0);
   EXPECT_NE(invalid_argument_of([&] { convex_hull(line, 0, "line"); }).find("collinear"),
             std::string::npos);
+}
+
+// The mid phase's separating-axis test gives GJK's answer wherever it answers: over random
+// placements of two boxes (sizes 2-30 cm, some rotated about one axis only, so that edges are
+// parallel), kApart never where GJK finds the boxes within the margin, kMeet never where GJK finds
+// them apart; and it leaves few placements to GJK.
+TEST(InternalContactMidPhase, TheSeparatingAxisTestAgreesWithGjk) {
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto box_hull = [&](int body) {
+    const Vec3 e(0.01 + 0.14 * (u(rng) + 1.0) / 2, 0.01 + 0.14 * (u(rng) + 1.0) / 2,
+                 0.01 + 0.14 * (u(rng) + 1.0) / 2);
+    std::vector<Vec3> corners;
+    for (int k = 0; k < 8; ++k)
+      corners.emplace_back(k & 1 ? e.x() : -e.x(), k & 2 ? e.y() : -e.y(), k & 4 ? e.z() : -e.z());
+    const Vec3 shift(0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng));
+    for (Vec3& c : corners) c += shift;
+    return convex_hull(corners, body, "box");
+  };
+  const auto rotation = [&](bool one_axis) {
+    if (one_axis) return Mat3(Eigen::AngleAxisd(3.2 * u(rng), Vec3::UnitZ()));
+    Eigen::Quaterniond q(u(rng), u(rng), u(rng), u(rng));
+    if (q.norm() < 1e-3) q = Eigen::Quaterniond::Identity();
+    return Mat3(q.normalized());
+  };
+  constexpr double kMargin = 0.01;
+  int counts[3] = {0, 0, 0};
+  for (int trial = 0; trial < 20000; ++trial) {
+    const ConvexHull a = box_hull(0), b = box_hull(1);
+    const bool one_axis = trial % 4 == 0;
+    const Mat3 Ra = rotation(one_axis), Rb = rotation(one_axis);
+    const Vec3 oa(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)), ob = Vec3::Zero();
+    const detail::BoxOverlap sat = detail::box_overlap_sat(a, Ra, oa, kMargin, b, Rb, ob);
+    const bool gjk = detail::box_overlap_gjk(a, Ra, oa, kMargin, b, Rb, ob);
+    ++counts[static_cast<int>(sat)];
+    if (sat == detail::BoxOverlap::kApart) {
+      ASSERT_FALSE(gjk) << "trial " << trial;
+    }
+    if (sat == detail::BoxOverlap::kMeet) {
+      ASSERT_TRUE(gjk) << "trial " << trial;
+      // Without the margin GJK must find them meeting too (the SAT verdict is for the boxes).
+      ASSERT_TRUE(detail::box_overlap_gjk(a, Ra, oa, 0.0, b, Rb, ob)) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(counts[0], 1000);
+  EXPECT_GT(counts[1], 1000);
+  EXPECT_LT(counts[2], 2000) << "the separating-axis test leaves too many placements open";
+  std::printf("separating-axis test: %d apart, %d meet, %d left to GJK of 20000\n", counts[0],
+              counts[1], counts[2]);
 }
 
 TEST(ConvexHull, SphereSamplesAreAllInsideAndHullVertices) {

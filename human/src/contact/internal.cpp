@@ -15,6 +15,7 @@
 #include "hbm/multibody/algorithms.hpp"
 
 namespace hbm::contact {
+using detail::BoxOverlap;
 namespace {
 
 // m: nodes of A within this distance outside B's hull (or inside it) in the reference posture are
@@ -103,6 +104,71 @@ bool spheres_overlap(const Posed& a, double margin, const Posed& b) {
   return (a.centre - b.centre).squaredNorm() <= r * r;
 }
 
+// Mid phase, first the separating-axis test on the two oriented boxes (Gottschalk, Lin & Manocha
+// 1996: the 3 + 3 face normals and the 9 edge cross products), which settles most pairs in
+// closed form; GJK decides only the pairs it leaves open. It answers the question GJK answers,
+// whether A's box swept by a sphere of radius `margin` meets B's box, where it can be sure:
+//   kApart     some axis L separates the boxes' projections by more than margin |L|, so the
+//              boxes are further apart than the margin;
+//   kMeet      no axis separates the boxes themselves (margin 0): they intersect (the SAT
+//              theorem for convex polyhedra);
+//   kOpen      neither: the boxes are within the margin of each other along every axis but
+//              apart along one (GJK on the rounded box decides).
+// Same answers as GJK alone, at a few tens of flops per pair.
+BoxOverlap boxes_overlap(const Posed& a, double margin, const Posed& b) {
+  const ConvexHull& ha = *a.hull;
+  const ConvexHull& hb = *b.hull;
+  const Vec3 ea = 0.5 * (ha.hi - ha.lo), eb = 0.5 * (hb.hi - hb.lo);  // m, half extents
+  // B's frame: A's axes C (columns), the centres' offset t (m).
+  const Mat3 C = b.R.transpose() * a.R;
+  const Vec3 t =
+      b.R.transpose() * (a.R * (0.5 * (ha.lo + ha.hi)) + a.o - b.o) - 0.5 * (hb.lo + hb.hi);
+  Mat3 Ca = C.cwiseAbs();
+  bool apart_without_margin = false;
+  // The projection test on one axis: gap = |L.t| - ra - rb against the margin |L|.
+  const auto axis = [&](double lt, double ra, double rb, double length) {
+    const double gap = std::abs(lt) - ra - rb;
+    if (gap > margin * length) return true;
+    if (gap > 0.0) apart_without_margin = true;
+    return false;
+  };
+  // B's face normals.
+  for (int i = 0; i < 3; ++i)
+    if (axis(t[i], Ca.row(i).dot(ea), eb[i], 1.0)) return BoxOverlap::kApart;
+  // A's face normals.
+  for (int j = 0; j < 3; ++j)
+    if (axis(C.col(j).dot(t), ea[j], Ca.col(j).dot(eb), 1.0)) return BoxOverlap::kApart;
+  // The edge cross products B_i x A_j (in B's frame), skipped where the edges are parallel
+  // (the face normals then cover them).
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double length = std::sqrt(std::max(0.0, 1.0 - C(i, j) * C(i, j)));
+      if (length < 1e-9) continue;
+      const double lt = t[i2] * C(i1, j) - t[i1] * C(i2, j);
+      const double ra = ea[j1] * Ca(i, j2) + ea[j2] * Ca(i, j1);
+      const double rb = eb[i1] * Ca(i2, j) + eb[i2] * Ca(i1, j);
+      if (axis(lt, ra, rb, length)) return BoxOverlap::kApart;
+    }
+  }
+  return apart_without_margin ? BoxOverlap::kOpen : BoxOverlap::kMeet;
+}
+
+// GJK (libccd) on the same question: A's box swept by the margin meets B's box.
+bool boxes_meet_gjk(const Posed& a, double margin, const Posed& b) {
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = ccd_support;
+  ccd.support2 = ccd_support;
+  ccd.center1 = ccd_centre;
+  ccd.center2 = ccd_centre;
+  ccd.max_iterations = kGjkIterations;
+  const CcdObject oa{&a, margin};
+  const CcdObject ob{&b, 0.0};
+  return ccdGJKIntersect(&oa, &ob, &ccd) != 0;
+}
+
 // x (m, the hull's body frame) inside the hull's box.
 bool in_box(const Vec3& x, const ConvexHull& h) {
   return (x.array() >= h.lo.array()).all() && (x.array() <= h.hi.array()).all();
@@ -186,16 +252,12 @@ void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
   if (!spheres_overlap(pa, kSweepMargin, pb)) return;
   ++stats.pairs_broad;
 
-  ccd_t ccd;
-  CCD_INIT(&ccd);
-  ccd.support1 = ccd_support;
-  ccd.support2 = ccd_support;
-  ccd.center1 = ccd_centre;
-  ccd.center2 = ccd_centre;
-  ccd.max_iterations = kGjkIterations;
-  const CcdObject oa{&pa, kSweepMargin};
-  const CcdObject ob{&pb, 0.0};
-  if (ccdGJKIntersect(&oa, &ob, &ccd) == 0) return;
+  const BoxOverlap overlap = boxes_overlap(pa, kSweepMargin, pb);
+  if (overlap == BoxOverlap::kApart) return;
+  if (overlap == BoxOverlap::kOpen) {
+    ++stats.pairs_gjk;
+    if (!boxes_meet_gjk(pa, kSweepMargin, pb)) return;
+  }
   ++stats.pairs_mid;
 
   const auto b = static_cast<size_t>(pr.body_b);
@@ -236,6 +298,24 @@ int main_body(const NodeSet::Node& n) {
 }
 
 }  // namespace
+
+namespace detail {
+
+BoxOverlap box_overlap_sat(const ConvexHull& a, const Mat3& Ra, const Vec3& oa, double margin,
+                           const ConvexHull& b, const Mat3& Rb, const Vec3& ob) {
+  const Posed pa{&a, Ra, oa, Ra * a.centre + oa};
+  const Posed pb{&b, Rb, ob, Rb * b.centre + ob};
+  return boxes_overlap(pa, margin, pb);
+}
+
+bool box_overlap_gjk(const ConvexHull& a, const Mat3& Ra, const Vec3& oa, double margin,
+                     const ConvexHull& b, const Mat3& Rb, const Vec3& ob) {
+  const Posed pa{&a, Ra, oa, Ra * a.centre + oa};
+  const Posed pb{&b, Rb, ob, Rb * b.centre + ob};
+  return boxes_meet_gjk(pa, margin, pb);
+}
+
+}  // namespace detail
 
 ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::string& what) {
   const auto fail = [&](const std::string& why) {

@@ -13,9 +13,12 @@
 // PHASES (cost grows with the pairs that are close, not with all pairs):
 //   broad  bounding spheres of the hulls at the current state (A's grown by a 10 mm sweep
 //          margin: nodes carried by several bodies drift off A's rigid hull), tested per pair;
-//   mid    libccd's GJK (ccdGJKIntersect) on the hulls' boxes (each hull's axis-aligned box in
-//          its body frame, an oriented box in base coordinates, which contains the hull; A's
-//          swept by the margin): a pair whose boxes are apart is done. The box's support point
+//   mid    the hulls' boxes (each hull's axis-aligned box in its body frame, an oriented box in
+//          base coordinates, which contains the hull; A's swept by the margin): a pair whose
+//          boxes are apart is done. The separating-axis test on the two boxes settles most pairs
+//          (apart by more than the margin, or intersecting); libccd's GJK (ccdGJKIntersect) on
+//          the box swept by the margin decides the rest (within the margin along every axis, apart
+//          along one). The box's support point
 //          is O(1), where the hull's would cost a pass over its vertices per GJK iteration
 //          (measured: the whole mid phase on the hulls cost more than the articulated-body
 //          dynamics, build/bin/hbm_bench_contact);
@@ -57,6 +60,18 @@ struct ConvexHull {
 /// std::invalid_argument naming `what` for degenerate input.
 ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::string& what);
 
+namespace detail {
+/// The mid phase's question, whether the box of hull a (its body-frame box placed by the rotation
+/// Ra, body -> base, and the origin oa, m) swept by a sphere of radius margin (m) meets the box of
+/// hull b, answered by the separating-axis test where it is sure (kApart: no; kMeet: yes) and
+/// left open otherwise (kOpen), and by libccd's GJK. Exposed for the tests.
+enum class BoxOverlap { kApart, kMeet, kOpen };
+BoxOverlap box_overlap_sat(const ConvexHull& a, const Mat3& Ra, const Vec3& oa, double margin,
+                           const ConvexHull& b, const Mat3& Rb, const Vec3& ob);
+bool box_overlap_gjk(const ConvexHull& a, const Mat3& Ra, const Vec3& oa, double margin,
+                     const ConvexHull& b, const Mat3& Rb, const Vec3& ob);
+}  // namespace detail
+
 /// One listed pair: A's nodes against B's hull.
 struct InternalPair {
   std::string name;           // e.g. "head-chest"
@@ -78,7 +93,8 @@ struct InternalState {
 /// Per-evaluation counters, for the benchmark and the tests.
 struct InternalStats {
   int pairs_broad = 0;  // pairs whose boxes overlap
-  int pairs_mid = 0;    // pairs whose hulls intersect (GJK)
+  int pairs_mid = 0;    // pairs whose boxes intersect (A's swept by the margin)
+  int pairs_gjk = 0;    // of the pairs_broad, those the separating-axis test left to GJK
   int nodes_tested = 0;
   int nodes_active = 0;
 };
