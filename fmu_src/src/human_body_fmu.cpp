@@ -31,6 +31,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <new>
 #include <optional>
@@ -842,13 +843,15 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
                        fmi2Real value[]) {
   static constexpr const char* fn = "fmi2GetReal";
   return guarded(comp, fn, [&](Instance& c) {
-    if (c.state == State::Error && !c.sim)
-      return fail(c, fn, "not allowed in the state error before a simulation exists");
     if (!allowed(c, fn,
                  {State::InitializationMode, State::StepComplete, State::StepFailed,
                   State::Terminated, State::Error}))
       return fmi2Error;
     if (!arrays_given(c, fn, nvr, vr, value)) return fmi2Error;
+    // In the error state the values are for diagnosis (FMI 2.0, 4.2.4): parameters and inputs as
+    // they are; an output has no value if the error came before a simulation existed (NaN, with
+    // a warning naming it; no simulation is built in the error state).
+    std::string without_value;
     for (size_t i = 0; i < nvr; ++i) {
       const Variable* v = lookup(c, fn, Type::Real, vr[i]);
       if (!v) return fmi2Error;
@@ -861,12 +864,24 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
               channel_value(c.inputs[static_cast<size_t>(v->channel + 1)], v->component, now(c));
           break;
         case Causality::Output:
+          if (!c.sim && c.state == State::Error) {
+            value[i] = std::numeric_limits<double>::quiet_NaN();
+            if (without_value.size() < 200)
+              without_value += (without_value.empty() ? "" : ", ") + v->name;
+            break;
+          }
           if (!c.sim && !ensure_simulation(c, fn)) return fmi2Error;
           value[i] = v->injury ? v->injury(c.criteria.values())
                                : v->output(v->energy ? outputs_with_energy(c) : outputs(c),
                                            v->channel, v->component);
           break;
       }
+    }
+    if (!without_value.empty()) {
+      log(c, fmi2Warning, kWarning,
+          std::string(fn) + ": the instance entered the error state before a simulation " +
+              "existed, so these outputs have no value and read NaN: " + without_value);
+      return fmi2Warning;
     }
     return fmi2OK;
   });

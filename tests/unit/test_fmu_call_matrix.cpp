@@ -12,6 +12,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <optional>
@@ -24,9 +25,20 @@ namespace {
 
 using namespace hbm::fmu_test;
 
-enum class St { Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error };
+// Error: after a refused call once the simulation exists; ErrorEarly: after a refused call in
+// the instantiated state, before any simulation (issue 24: fmi2GetReal was refused there).
+enum class St {
+  Instantiated,
+  InitializationMode,
+  StepComplete,
+  StepFailed,
+  Terminated,
+  Error,
+  ErrorEarly
+};
 constexpr std::array kStates = {St::Instantiated, St::InitializationMode, St::StepComplete,
-                                St::StepFailed,   St::Terminated,         St::Error};
+                                St::StepFailed,   St::Terminated,         St::Error,
+                                St::ErrorEarly};
 
 // The FMU's name of a state (in its messages).
 const char* name(St s) {
@@ -42,6 +54,7 @@ const char* name(St s) {
     case St::Terminated:
       return "terminated";
     case St::Error:
+    case St::ErrorEarly:
       return "error";
   }
   return "?";
@@ -52,6 +65,7 @@ enum class Expect {
   A,  // allowed by the table: answers the row's status, logs no error
   R,  // forbidden by the table: fmi2Error, an error message naming the function and the state
   U,  // a capability the FMU declares absent: fmi2Error with the row's reason, in every state
+  W,  // allowed, but some values are not there (outputs before a simulation): fmi2Warning
 };
 using enum Expect;
 
@@ -86,6 +100,10 @@ void reach(Cell& k, St s) {
   const auto& b = saved_bytes();
   ASSERT_EQ(r.f.DeSerializeFMUstate(r.c, b.data(), b.size(), &k.state), fmi2OK) << r.log.all();
   if (s == St::Instantiated) return;
+  if (s == St::ErrorEarly) {  // an illegal call before initialization
+    ASSERT_EQ(r.f.DoStep(r.c, 0.0, 1e-3, fmi2True), fmi2Error);
+    return;
+  }
   ASSERT_EQ(r.f.SetupExperiment(r.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
   ASSERT_EQ(r.f.EnterInitializationMode(r.c), fmi2OK);
   if (s == St::InitializationMode) return;
@@ -108,7 +126,7 @@ void reach(Cell& k, St s) {
 
 struct Row {
   const char* fn;
-  std::array<Expect, 6> in;  // by kStates
+  std::array<Expect, 7> in;  // by kStates
   std::function<fmi2Status(Cell&)> call;
   fmi2Status ok = fmi2OK;     // the status when allowed
   const char* why = nullptr;  // U and a refusal not worded by state: text of the message
@@ -123,76 +141,78 @@ std::vector<Row> rows() {
   const fmi2ValueReference input = vr("sled.acc.x"), output = vr("head.cg.pos.x");
   const fmi2ValueReference preset = vr("body.preset");
   const auto status_row = [](const char* fn, std::function<fmi2Status(Cell&)> call, fmi2Status ok) {
-    return Row{fn, {R, R, A, A, A, R}, std::move(call), ok};
+    return Row{fn, {R, R, A, A, A, R, R}, std::move(call), ok};
   };
   return {
       {"fmi2SetDebugLogging",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          const fmi2String cat[] = {"logStatusError"};
          return k.r->f.SetDebugLogging(k.r->c, fmi2True, 1, cat);
        }},
       {"fmi2SetupExperiment",
-       {A, R, R, R, R, R},
+       {A, R, R, R, R, R, R},
        [](Cell& k) { return k.r->f.SetupExperiment(k.r->c, fmi2True, 1e-6, 0.0, fmi2True, 0.3); }},
       {"fmi2EnterInitializationMode",
-       {A, R, R, R, R, R},
+       {A, R, R, R, R, R, R},
        [](Cell& k) { return k.r->f.EnterInitializationMode(k.r->c); }},
       {"fmi2ExitInitializationMode",
-       {R, A, R, R, R, R},
+       {R, A, R, R, R, R, R},
        [](Cell& k) { return k.r->f.ExitInitializationMode(k.r->c); }},
-      {"fmi2Terminate", {R, R, A, A, R, R}, [](Cell& k) { return k.r->f.Terminate(k.r->c); }},
-      {"fmi2Reset", {A, A, A, A, A, A}, [](Cell& k) { return k.r->f.Reset(k.r->c); }},
+      {"fmi2Terminate", {R, R, A, A, R, R, R}, [](Cell& k) { return k.r->f.Terminate(k.r->c); }},
+      {"fmi2Reset", {A, A, A, A, A, A, A}, [](Cell& k) { return k.r->f.Reset(k.r->c); }},
+      // A parameter, an input and an output: in the error state before a simulation, the output
+      // reads NaN with a warning.
       {"fmi2GetReal",
-       {R, A, A, A, A, A},
+       {R, A, A, A, A, A, W},
        [=](Cell& k) {
          double v[3] = {};
          return k.r->f.GetReal(k.r->c, reals, 3, v);
        }},
       {"fmi2GetInteger",
-       {R, A, A, A, A, A},
+       {R, A, A, A, A, A, A},
        [=](Cell& k) {
          fmi2Integer v = 0;
          return k.r->f.GetInteger(k.r->c, &input, 0, &v);
        }},
       {"fmi2GetBoolean",
-       {R, A, A, A, A, A},
+       {R, A, A, A, A, A, A},
        [=](Cell& k) {
          fmi2Boolean v = 0;
          return k.r->f.GetBoolean(k.r->c, &input, 0, &v);
        }},
       {"fmi2GetString",
-       {R, A, A, A, A, A},
+       {R, A, A, A, A, A, A},
        [=](Cell& k) {
          fmi2String v = nullptr;
          return k.r->f.GetString(k.r->c, &preset, 1, &v);
        }},
       {"fmi2SetReal",
-       {A, A, A, R, R, R},
+       {A, A, A, R, R, R, R},
        [=](Cell& k) {
          const double v = 0.0;
          return k.r->f.SetReal(k.r->c, &input, 1, &v);
        }},
       {"fmi2SetInteger",
-       {A, A, A, R, R, R},
+       {A, A, A, R, R, R, R},
        [=](Cell& k) {
          const fmi2Integer v = 0;
          return k.r->f.SetInteger(k.r->c, &input, 0, &v);
        }},
       {"fmi2SetBoolean",
-       {A, A, A, R, R, R},
+       {A, A, A, R, R, R, R},
        [=](Cell& k) {
          const fmi2Boolean v = 0;
          return k.r->f.SetBoolean(k.r->c, &input, 0, &v);
        }},
       {"fmi2SetString",
-       {A, A, A, R, R, R},
+       {A, A, A, R, R, R, R},
        [=](Cell& k) {
          const fmi2String v = "50M";
          return k.r->f.SetString(k.r->c, &preset, 0, &v);
        }},
       {"fmi2GetFMUstate",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          fmi2FMUstate s = nullptr;
          const fmi2Status st = k.r->f.GetFMUstate(k.r->c, &s);
@@ -202,18 +222,18 @@ std::vector<Row> rows() {
        },
        fmi2OK},
       {"fmi2SetFMUstate",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) { return k.r->f.SetFMUstate(k.r->c, k.state); },
        fmi2OK},
       {"fmi2FreeFMUstate",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          const fmi2Status st = k.r->f.FreeFMUstate(k.r->c, &k.state);
          EXPECT_EQ(k.state, nullptr);
          return st;
        }},
       {"fmi2SerializedFMUstateSize",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          size_t n = 0;
          const fmi2Status st = k.r->f.SerializedFMUstateSize(k.r->c, k.state, &n);
@@ -223,7 +243,7 @@ std::vector<Row> rows() {
          return st;
        }},
       {"fmi2SerializeFMUstate",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          std::vector<fmi2Byte> b(saved_bytes().size());
          const fmi2Status st = k.r->f.SerializeFMUstate(k.r->c, k.state, b.data(), b.size());
@@ -233,7 +253,7 @@ std::vector<Row> rows() {
          return st;
        }},
       {"fmi2DeSerializeFMUstate",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          fmi2FMUstate s = nullptr;
          const auto& b = saved_bytes();
@@ -244,7 +264,7 @@ std::vector<Row> rows() {
       // The table allows it from initialization mode on, but providesDirectionalDerivative =
       // false: an importer must not call it; the FMU refuses it in every state.
       {"fmi2GetDirectionalDerivative",
-       {U, U, U, U, U, U},
+       {U, U, U, U, U, U, U},
        [=](Cell& k) {
          const double dk = 1.0;
          double du = 0.0;
@@ -253,7 +273,7 @@ std::vector<Row> rows() {
        fmi2OK,
        "directional derivatives are not provided"},
       {"fmi2SetRealInputDerivatives",
-       {A, A, A, R, R, R},
+       {A, A, A, R, R, R, R},
        [=](Cell& k) {
          const fmi2Integer order = 1;
          const double v = 0.0;
@@ -261,7 +281,7 @@ std::vector<Row> rows() {
        }},
       // Allowed from step complete on by the table, but maxOutputDerivativeOrder = 0.
       {"fmi2GetRealOutputDerivatives",
-       {U, U, U, U, U, U},
+       {U, U, U, U, U, U, U},
        [=](Cell& k) {
          const fmi2Integer order = 1;
          double v = 0.0;
@@ -270,11 +290,11 @@ std::vector<Row> rows() {
        fmi2OK,
        "output derivatives are not provided"},
       {"fmi2DoStep",
-       {R, R, A, R, R, R},
+       {R, R, A, R, R, R, R},
        [](Cell& k) { return k.r->f.DoStep(k.r->c, 0.0, 1e-3, fmi2True); }},
       // Allowed in step in progress only, which never occurs.
       {"fmi2CancelStep",
-       {R, R, R, R, R, R},
+       {R, R, R, R, R, R, R},
        [](Cell& k) { return k.r->f.CancelStep(k.r->c); },
        fmi2OK,
        "no asynchronous step to cancel"},
@@ -325,7 +345,7 @@ std::vector<Row> rows() {
           fmi2Discard),
       // Allowed in every state; void. The FMU state goes first (it needs the instance).
       {"fmi2FreeInstance",
-       {A, A, A, A, A, A},
+       {A, A, A, A, A, A, A},
        [](Cell& k) {
          EXPECT_EQ(k.r->f.FreeFMUstate(k.r->c, &k.state), fmi2OK);
          k.r->f.FreeInstance(k.r->c);
@@ -369,8 +389,8 @@ TEST(FmuCallMatrix, EveryFunctionInEveryStateFollowsTheStandardTable) {
       const fmi2Status s = row.call(k);
       const auto ms = k.r->log.since(before);
       ++cells;
-      if (e == A) {
-        EXPECT_EQ(s, row.ok) << k.r->log.all();
+      if (e == A || e == W) {
+        EXPECT_EQ(s, e == W ? fmi2Warning : row.ok) << k.r->log.all();
         EXPECT_FALSE(logged_error(ms, "", "")) << k.r->log.all();
       } else {
         ++refused;
@@ -393,7 +413,39 @@ TEST(FmuCallMatrix, EveryFunctionInEveryStateFollowsTheStandardTable) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%d cells (%zu functions x %zu states), %d refused: %.2f s wall\n", cells,
               table.size(), kStates.size(), refused, s);
-  EXPECT_EQ(cells, 31 * 6);
+  EXPECT_EQ(cells, 31 * 7);
+}
+
+// Issue 24, item 1: after an error before any simulation, fmi2GetReal answers for diagnosis (it
+// was refused: "not allowed in the state error before a simulation exists"): the parameters and
+// inputs as set, the outputs NaN with a warning naming them, and no simulation built.
+TEST(FmuCallMatrix, GetRealAnswersInTheErrorStateBeforeASimulation) {
+  Raw r;
+  ASSERT_EQ(r.set("gravity", 9.5), fmi2OK);
+  ASSERT_EQ(r.set("sled.acc.x", -3.0), fmi2OK);
+  ASSERT_EQ(r.f.DoStep(r.c, 0.0, 1e-3, fmi2True), fmi2Error);  // illegal: instantiated
+  const fmi2ValueReference refs[] = {vr("gravity"), vr("sled.acc.x"), vr("head.cg.pos.x"),
+                                     vr("injury.hic15")};
+  double v[4] = {0.0, 0.0, 0.0, 0.0};
+  const size_t before = r.log.size();
+  EXPECT_EQ(r.f.GetReal(r.c, refs, 4, v), fmi2Warning) << r.log.all();
+  EXPECT_EQ(v[0], 9.5);
+  EXPECT_EQ(v[1], -3.0);
+  EXPECT_TRUE(std::isnan(v[2]));
+  EXPECT_TRUE(std::isnan(v[3]));
+  bool warned = false;
+  for (const auto& m : r.log.since(before)) {
+    EXPECT_NE(m.status, fmi2Error) << m.message;
+    if (m.status == fmi2Warning && m.message.find("head.cg.pos.x") != std::string::npos &&
+        m.message.find("injury.hic15") != std::string::npos)
+      warned = true;
+  }
+  EXPECT_TRUE(warned) << r.log.all();
+  // Parameters alone: fmi2OK. Then the instance resets and runs.
+  EXPECT_EQ(r.f.GetReal(r.c, refs, 2, v), fmi2OK) << r.log.all();
+  EXPECT_EQ(r.f.Reset(r.c), fmi2OK);
+  EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
+  EXPECT_TRUE(std::isfinite(r.get("head.cg.pos.x")));
 }
 
 // ---- NULL arguments: fmi2Error with a message naming the function, no crash ----
