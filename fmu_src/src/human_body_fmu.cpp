@@ -1385,6 +1385,9 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint,
                   "a step to " + num(target) + " s passes the stop time " + num(c.stop_time) +
                       " s of fmi2SetupExperiment");
     log_call(c, std::string(fn) + "(" + num(t) + ", " + num(h) + ")");
+    // A step below the resolution of the time (t + h == t in double precision) is legal and
+    // leaves nothing to do: the state, the outputs and the criteria stay as they are.
+    if (!(target > t_fmu)) return fmi2OK;
     // The running injury criteria's first sample: the first communication point, with the
     // inputs set there.
     if (c.criteria.state().samples == 0) c.criteria.update(criteria_sample(c));
