@@ -312,25 +312,25 @@ Table build_table() {
                    "down), z component");
   b.real_parameter("gravity", &Parameters::gravity, "m/s2", "OccupantConfig.gravity",
                    "Magnitude of gravity, along the sled's down axis (+z J211); 0 to 100");
-  b.real_parameter("integrator.rtol", &Parameters::integrator_rtol, "",
-                   "OccupantConfig.integrator.rtol",
-                   "Relative tolerance of the integrator, > 0 (3e-4 for the default ros2; the "
-                   "reference solution is cvode_bdf at 1e-8); replaced by the tolerance of "
-                   "fmi2SetupExperiment when that is defined");
+  b.real_parameter(
+      "integrator.rtol", &Parameters::integrator_rtol, "", "OccupantConfig.integrator.rtol",
+      "Relative tolerance of the integrator, in [1e-14, 0.1] (3e-4 for the default ros2; the "
+      "reference solution is cvode_bdf at 1e-8); replaced by the tolerance of "
+      "fmi2SetupExperiment when that is defined");
   b.real_parameter("integrator.atol", &Parameters::integrator_atol, "",
                    "OccupantConfig.integrator.atol",
-                   "Absolute tolerance of the integrator, >= 0, in the state's units (m, rad, "
-                   "m/s, rad/s)");
+                   "Absolute tolerance of the integrator, in [0, 0.1], in the state's units (m, "
+                   "rad, m/s, rad/s)");
   b.real_parameter("integrator.max_step", &Parameters::integrator_max_step, "s",
                    "OccupantConfig.integrator.max_step",
-                   "Largest internal step of the integrator, 0 to 1 s (0 = no limit)");
+                   "Largest internal step of the integrator, 0 (no limit) or in [1e-8, 1] s");
   b.string_parameter("integrator.method", &Parameters::integrator_method,
                      "OccupantConfig.integrator.method",
                      "Integrator: ros2 (linearly implicit Rosenbrock W-method of order 2, stable "
                      "across the body's stiff damping: the default), arkode_erk (adaptive "
                      "Dormand-Prince 5(4), the default before issue 23), cvode_adams, cvode_bdf "
                      "(the reference at integrator.rtol 1e-8), or rk4 (classical Runge-Kutta, "
-                     "fixed step 0.1 ms)");
+                     "fixed step 1 us, inside its stability limit of 1.35 us for this body)");
   b.string_parameter("posture", &Parameters::posture, "OccupantConfig.posture",
                      "Initial posture offsets from the reference seated posture, by joint name: "
                      "'joint=rx,ry,rz' entries (rotation vector in the joint frame, rad: x "

@@ -39,4 +39,65 @@ TEST(FmuHardening, TinyStepsSucceedAndTheRunGoesOn) {
   expect_finite_outputs(r);
 }
 
+fmi2Status set_string(Raw& r, const char* name, const char* value) {
+  const fmi2ValueReference ref = vr(name);
+  return r.f.SetString(r.c, &ref, 1, &value);
+}
+
+// Item 5: integrator.method = rk4 with the default settings failed in its first step (a
+// non-finite scapula restraint force at 0.9 ms: its fixed step, 0.1 ms, was 70 times the
+// stability limit). It now runs, with finite outputs.
+TEST(FmuHardening, Rk4RunsWithTheDefaultSettings) {
+  Raw r;
+  ASSERT_EQ(set_string(r, "integrator.method", "rk4"), fmi2OK);
+  ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
+  double t = 0.0;
+  for (int k = 0; k < 3; ++k, t += 1e-3)
+    ASSERT_EQ(r.f.DoStep(r.c, t, 1e-3, fmi2True), fmi2OK) << "step " << k << "\n" << r.log.all();
+  expect_finite_outputs(r);
+}
+
+// Item 6: parameters accepted and then failing later (or never) are refused at
+// fmi2ExitInitializationMode, naming the parameter and its range; the instance resets and runs.
+TEST(FmuHardening, OutOfRangeIntegratorAndPostureParametersAreRefusedNamingTheRange) {
+  struct Real {
+    const char* name;
+    double value;
+    const char* expect;
+  };
+  for (const Real& k : {Real{"integrator.rtol", 1e30, "must be in [1e-14, 0.1]"},
+                        Real{"integrator.rtol", 10.0, "must be in [1e-14, 0.1]"},
+                        Real{"integrator.atol", 1e30, "must be in [0, 0.1]"},
+                        Real{"integrator.max_step", 1e-300, "[1e-8, 1] s"}}) {
+    SCOPED_TRACE(std::string(k.name) + " = " + std::to_string(k.value));
+    Raw r;
+    ASSERT_EQ(r.set(k.name, k.value), fmi2OK);
+    ASSERT_EQ(r.f.EnterInitializationMode(r.c), fmi2OK);
+    EXPECT_EQ(r.f.ExitInitializationMode(r.c), fmi2Error);
+    EXPECT_TRUE(r.log.contains(fmi2Error, k.name, k.expect)) << r.log.all();
+    EXPECT_EQ(r.f.Reset(r.c), fmi2OK);
+    EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
+  }
+  struct Text {
+    const char* value;
+    const char* expect;
+  };
+  for (const Text& k : {Text{";;;", "posture[0] = '': an empty entry"},
+                        Text{"C0C1=0,0.1,0;;knee_l=0,0.3,0", "posture[1] = '': an empty entry"},
+                        Text{"knee_l=0,3.1,0", "beyond its range of motion"}}) {
+    SCOPED_TRACE(std::string("posture = ") + k.value);
+    Raw r;
+    ASSERT_EQ(set_string(r, "posture", k.value), fmi2OK);
+    ASSERT_EQ(r.f.EnterInitializationMode(r.c), fmi2OK);
+    EXPECT_EQ(r.f.ExitInitializationMode(r.c), fmi2Error);
+    EXPECT_TRUE(r.log.contains(fmi2Error, "posture", k.expect)) << r.log.all();
+    EXPECT_EQ(r.f.Reset(r.c), fmi2OK);
+    EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
+  }
+  // The documented example is inside the ranges.
+  Raw r;
+  ASSERT_EQ(set_string(r, "posture", "C0C1=0,0.1,0; knee_l=0,0.3,0"), fmi2OK);
+  EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
+}
+
 }  // namespace

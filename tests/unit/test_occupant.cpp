@@ -426,7 +426,7 @@ TEST(Occupant, PostureOffsetsSetTheInitialPosture) {
 }
 
 TEST(Occupant, PostureTextParsesAndRoundTrips) {
-  const auto p = parse_posture(" C0C1=0, 0.1 ,0;knee_l=0,0.3,-1e-3 ;; ");
+  const auto p = parse_posture(" C0C1=0, 0.1 ,0;knee_l=0,0.3,-1e-3 ");
   ASSERT_EQ(p.size(), 2u);
   EXPECT_EQ(p[0].joint, "C0C1");
   EXPECT_EQ(p[0].rotation, Vec3(0, 0.1, 0));
@@ -452,6 +452,10 @@ TEST(Occupant, PostureTextParsesAndRoundTrips) {
   refused("knee_l=0,x,0", "three finite numbers");
   refused("knee_l=0,nan,0", "three finite numbers");
   refused("knee_l=0,,0", "three finite numbers");
+  // Empty entries are refused (issue 24: ";;;" was accepted silently); blanks alone are none.
+  EXPECT_TRUE(parse_posture("  ").empty());
+  refused(";;;", "OccupantConfig.posture[0] = '': an empty entry");
+  refused("C0C1=0,0.1,0;;", "OccupantConfig.posture[1] = '': an empty entry");
   // An unknown joint is the model's to refuse, naming the entry.
   OccupantConfig c;
   c.posture = parse_posture("no_such_joint=0,0.1,0");

@@ -177,6 +177,11 @@ IntegratorOptions OccupantConfig::default_integrator() {
   o.rtol = 3e-4;
   o.atol = 3e-4;
   o.max_step = 1e-3;
+  // rk4 (explicit, fixed step) is stable while h |lambda| stays inside its interval on the
+  // negative real axis, about 2.785: the stiffest mode at the seated start, |lambda| = 2.06e6 1/s
+  // (the C1-C2 joint law's damping, `hbm model --modes`), needs h < 1.35e-6 s. (The integrator's
+  // generic default, 1e-4 s, failed in the first step, issue 24.)
+  o.rk4_step = 1e-6;
   return o;
 }
 
@@ -224,14 +229,21 @@ void validate(const OccupantConfig& c, const body::ModelData& data) {
   if (!c.h_point.allFinite() || c.h_point.norm() > 10.0)
     bad("h_point", vec_str(c.h_point), "must be finite, within 10 m of the sled origin");
   const auto& o = c.integrator;
-  if (!std::isfinite(o.rtol) || o.rtol <= 0.0) bad("integrator.rtol", str(o.rtol), "must be > 0");
-  if (!std::isfinite(o.atol) || o.atol < 0.0) bad("integrator.atol", str(o.atol), "must be >= 0");
-  if (!std::isfinite(o.max_step) || o.max_step < 0.0 || o.max_step > 1.0)
-    bad("integrator.max_step", str(o.max_step), "must be in [0, 1] s (0 = no limit)");
-  if (!std::isfinite(o.initial_step) || o.initial_step < 0.0)
-    bad("integrator.initial_step", str(o.initial_step), "must be >= 0 s");
-  if (!std::isfinite(o.rk4_step) || o.rk4_step <= 0.0)
-    bad("integrator.rk4_step", str(o.rk4_step), "must be > 0 s");
+  // The ranges (issue 24): a relative tolerance looser than 10 % or an absolute one looser than
+  // 0.1 (m, rad, m/s) is no accuracy at all; steps below 1e-8 s (1e-9 s for rk4) would take
+  // more than 3e7 steps for the NBDL case's 0.3 s.
+  if (!std::isfinite(o.rtol) || o.rtol < 1e-14 || o.rtol > 0.1)
+    bad("integrator.rtol", str(o.rtol), "must be in [1e-14, 0.1]");
+  if (!std::isfinite(o.atol) || o.atol < 0.0 || o.atol > 0.1)
+    bad("integrator.atol", str(o.atol), "must be in [0, 0.1] (m, rad, m/s)");
+  if (!std::isfinite(o.max_step) || (o.max_step != 0.0 && (o.max_step < 1e-8 || o.max_step > 1.0)))
+    bad("integrator.max_step", str(o.max_step), "must be 0 (no limit) or in [1e-8, 1] s");
+  if (!std::isfinite(o.initial_step) ||
+      (o.initial_step != 0.0 && (o.initial_step < 1e-12 || o.initial_step > 1.0)))
+    bad("integrator.initial_step", str(o.initial_step),
+        "must be 0 (the integrator's choice) or in [1e-12, 1] s");
+  if (!std::isfinite(o.rk4_step) || o.rk4_step < 1e-9 || o.rk4_step > 1e-3)
+    bad("integrator.rk4_step", str(o.rk4_step), "must be in [1e-9, 1e-3] s");
   if (o.max_num_steps <= 0) bad("integrator.max_num_steps", str(o.max_num_steps), "must be > 0");
   for (size_t i = 0; i < c.posture.size(); ++i) {
     const auto& p = c.posture[i];
@@ -277,12 +289,13 @@ std::vector<JointAngle> parse_posture(std::string_view text) {
     return v;
   };
   size_t index = 0;
-  while (!text.empty()) {
+  if (trim(text).empty()) return out;  // no offsets
+  while (true) {
     const size_t semi = text.find(';');
     const std::string_view entry = trim(text.substr(0, semi));
-    text = semi == std::string_view::npos ? std::string_view() : text.substr(semi + 1);
-    if (entry.empty()) continue;
     const std::string f = "posture[" + std::to_string(index++) + "]";
+    if (entry.empty())
+      bad(f, "''", "an empty entry (entries are joint=rx,ry,rz separated by single ';')");
     const std::string quoted = "'" + std::string(entry) + "'";
     const size_t eq = entry.find('=');
     if (eq == std::string_view::npos) bad(f, quoted, "needs the form joint=rx,ry,rz (rad)");
@@ -304,6 +317,8 @@ std::vector<JointAngle> parse_posture(std::string_view text) {
     }
     if (k != 3) bad(f, quoted, "needs three finite numbers rx,ry,rz (rad) after '='");
     out.push_back(std::move(a));
+    if (semi == std::string_view::npos) break;
+    text = text.substr(semi + 1);
   }
   return out;
 }
@@ -546,6 +561,35 @@ OccupantModel::OccupantModel(const OccupantConfig& config,
       bad(f, "'" + p.joint + "'", "not a spherical or 6-DoF joint");
     const Quat qq = quat_of_rotation_vector(p.rotation);
     q0_.segment<4>(qi) << qq.w(), qq.x(), qq.y(), qq.z();
+  }
+  // Each posture offset inside its joint's range of motion: no rotational deflection beyond the
+  // joint law's stop (onset plus one e-folding width, forces/characteristic.hpp), where the body
+  // would start against a stop of some kN m/rad and fail in its first step (issue 24).
+  for (size_t i = 0; i < config_.posture.size(); ++i) {
+    const auto& p = config_.posture[i];
+    for (int r = 0; r < resistance_.size(); ++r) {
+      const forces::JointResistance& res = resistance_.resistance(r);
+      if (res.joint != p.joint) continue;
+      const auto k = static_cast<size_t>(resistance_.body(r));
+      const int nq = m.joint_type[k] == JointType::Free ? 7 : 4;
+      const Eigen::VectorXd d = res.deflections(q0_.segment(m.q_index[k], nq));
+      const int first = res.kind == forces::ResistanceKind::SixDof ? 3 : 0;
+      for (int a = first; a < res.size(); ++a) {
+        const double x = d[a];
+        const auto& law = res.axes[static_cast<size_t>(a)].law;
+        const forces::Stop& stop = (x >= 0.0 ? law.positive() : law.negative()).stop;
+        const double limit = stop.onset + stop.width;
+        if (stop.stiffness > 0.0 && std::abs(x) > limit) {
+          static constexpr const char* kAxis[3] = {"x", "y", "z"};
+          std::ostringstream why;
+          why << "puts " << p.joint << " at " << x << " rad about its " << kAxis[a - first]
+              << " axis, beyond its range of motion (" << (x >= 0.0 ? "+" : "-") << limit
+              << " rad: the joint law's stop onset " << stop.onset << " plus its width "
+              << stop.width << ")";
+          bad("posture[" + std::to_string(i) + "]", "'" + posture_text({p}) + "'", why.str());
+        }
+      }
+    }
   }
 
   // The torso angle: the whole body pitched about the H-point (the pelvis origin), top rearward
