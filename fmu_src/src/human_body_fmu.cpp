@@ -488,6 +488,21 @@ bool ensure_simulation(Instance& c, const char* fn) {
   }
   c.sim = std::make_unique<hbm::sim::OccupantSimulation>(c.model, start);
   if (c.model->posture().size() > 0) log(c, fmi2OK, kInitial, initial_state_text(*c.sim));
+  // A body that the set-up does not hold (no seat, a seat far below the H-point) falls during the
+  // settling and starts elsewhere than the user placed it: said, not left to be found in the
+  // results (issue 24). 50 mm: the NBDL set-up's H-point moves 7 mm settling into its cushion.
+  constexpr double kSettleFallWarning = 0.05;  // m
+  if (c.model->posture().size() > 0 &&
+      c.sim->settle_report().h_point_move.norm() > kSettleFallWarning) {
+    const hbm::Vec3 d = c.sim->settle_report().h_point_move;
+    c.warned = true;
+    log(c, fmi2Warning, kWarning,
+        std::string(fn) + ": the body fell during the settling with posture maintenance: its " +
+            "H-point moved " + num(1e3 * d.norm()) + " mm (J211 x " + num(1e3 * d.x()) + ", z " +
+            num(1e3 * d.z()) + " mm) from where hpoint.* placed it; with seat = '" + p.seat +
+            "' nothing " + (p.seat == "none" ? "holds" : "seems to hold") +
+            " it (set seat to cushion or rigid, or posture_maintenance to off)");
+  }
   if (!c.sim->settle_report().store_note.empty()) {
     c.warned = true;
     log(c, fmi2Warning, kWarning,

@@ -100,4 +100,23 @@ TEST(FmuHardening, OutOfRangeIntegratorAndPostureParametersAreRefusedNamingTheRa
   EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
 }
 
+// Item 7: with posture maintenance and seat = none the body fell 0.8 m during the settling and
+// fmi2ExitInitializationMode answered fmi2OK without a word. It now warns, naming the fall and
+// the seat; the NBDL set-up (its seat holds the body) does not.
+TEST(FmuHardening, SettlingWithoutASeatWarnsOfTheFall) {
+  Raw r;
+  ASSERT_EQ(set_string(r, "posture_maintenance", "spine_hips"), fmi2OK);
+  ASSERT_EQ(set_string(r, "seat", "none"), fmi2OK);
+  ASSERT_EQ(r.f.SetupExperiment(r.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
+  ASSERT_EQ(r.f.EnterInitializationMode(r.c), fmi2OK);
+  EXPECT_EQ(r.f.ExitInitializationMode(r.c), fmi2Warning) << r.log.all();
+  EXPECT_TRUE(r.log.contains(fmi2Warning, "fell during the settling", "seat = 'none'"))
+      << r.log.all();
+  Raw held;
+  ASSERT_EQ(set_string(held, "posture_maintenance", "spine_hips"), fmi2OK);
+  ASSERT_EQ(set_string(held, "seat", "rigid"), fmi2OK);
+  EXPECT_EQ(held.init(), fmi2OK) << held.log.all();
+  EXPECT_FALSE(held.log.contains(fmi2Warning, "fell during the settling")) << held.log.all();
+}
+
 }  // namespace
