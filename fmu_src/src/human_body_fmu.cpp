@@ -889,6 +889,13 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
           value[i] = v->injury ? v->injury(c.criteria.values())
                                : v->output(v->energy ? outputs_with_energy(c) : outputs(c),
                                            v->channel, v->component);
+          // Never fmi2OK with a non-finite output (issue 24).
+          if (!std::isfinite(value[i]))
+            return fail(c, fn,
+                        "output " + v->name + " = " + num(value[i]) +
+                            " is not finite at t = " + num(now(c)) +
+                            " s (the simulation's state is corrupt; fmi2Reset or fmi2SetFMUstate "
+                            "to a good state)");
           break;
       }
     }

@@ -338,7 +338,50 @@ RunningCriteriaState RunningCriteriaState::deserialize(std::span<const std::uint
   for (double* x : {&s.vc_max, &s.a_rel_last, &s.v_rel, &s.nic_max}) *x = r.f64();
   if (r.pos != payload.size())
     Reader::bad(std::to_string(payload.size() - r.pos) + " trailing bytes");
+  s.validate();
   return s;
+}
+
+void RunningCriteriaState::validate() const {
+  const std::string pre = "RunningCriteriaState: ";
+  const auto value = [&](double x, const char* what, double lo) {
+    if (!(x >= lo && x <= kValueBound))
+      throw std::invalid_argument(pre + what + " = " + num(x) + " is outside [" + num(lo) + ", " +
+                                  num(kValueBound) + "]");
+  };
+  constexpr double kAny = -kValueBound;
+  value(t0, "t0", kAny);
+  value(t_last, "t_last", kAny);
+  value(h_last, "h_last", 0.0);
+  if (samples > 0 && t_last < t0) throw std::invalid_argument(pre + "t_last is before t0");
+  for (const CausalFilterState& f : filter)
+    for (double x : {f.x1, f.x2, f.y1, f.y2}) value(x, "a filter state", kAny);
+  if (hic_a.size() != hic_t.size() || hic_cum.size() != hic_t.size())
+    throw std::invalid_argument(pre + "the HIC history's lengths differ");
+  if (hic_t.size() > samples || segments.size() > samples)
+    throw std::invalid_argument(pre + "more history than samples");
+  for (size_t i = 0; i < hic_t.size(); ++i) {
+    value(hic_t[i], "a HIC history time", kAny);
+    if (hic_t[i] > t_last || (i > 0 && hic_t[i] <= hic_t[i - 1]))
+      throw std::invalid_argument(pre + "the HIC history's times are not increasing to t_last");
+    value(hic_a[i], "a HIC history resultant", 0.0);
+    value(hic_cum[i], "a HIC history integral", 0.0);
+  }
+  for (double x :
+       {hic15, hic36, last_head_g, span_3ms, a3ms_level, deflection_max, vc_max, nic_max})
+    value(x, "a running value (HIC, 3 ms, deflection, VC or NIC)", kAny);
+  for (double x : {hic15, hic36, last_head_g, span_3ms, a3ms_level})
+    value(x, "HIC, the head resultant, the 3 ms span or level", 0.0);
+  for (const ExceedanceSegment& g : segments) {
+    value(g.a, "a 3 ms segment's start", 0.0);
+    value(g.b, "a 3 ms segment's end", 0.0);
+    value(g.dt, "a 3 ms segment's duration", 0.0);
+  }
+  value(nij, "nij", kAny);
+  for (double x : defl) value(x, "a deflection sample", kAny);
+  for (double x : defl_t) value(x, "a deflection sample's time", kAny);
+  value(a_rel_last, "a_rel_last", kAny);
+  value(v_rel, "v_rel", kAny);
 }
 
 }  // namespace hbm::injury

@@ -1835,6 +1835,46 @@ void OccupantSimulation::check_state(const OccupantState& s, const std::string& 
   ch(s.sled_acc);
   for (const auto& c : s.port_force) ch(c);
   if (!ok) throw std::invalid_argument(pre + "non-finite value (time, y, h_next or an input)");
+  // Inside physical ranges (issue 24: a state corrupted with valid checksums was accepted): no
+  // coordinate, speed or Maxwell state beyond kStateBound (m, rad, m/s, rad/s), no time beyond
+  // 1e9 s, a step of at most 1 s, histories (largest deflections, m or rad) finite and >= 0 and
+  // within the same bound, posture torques and stiffnesses finite.
+  constexpr double kStateBound = 1e4;
+  for (size_t i = 0; i < s.y.size(); ++i)
+    if (std::abs(s.y[i]) > kStateBound)
+      throw std::invalid_argument(pre + "y[" + std::to_string(i) + "] = " + str(s.y[i]) +
+                                  " is outside the physical range +-" + str(kStateBound));
+  if (std::abs(s.time) > 1e9 || s.h_next > 1.0)
+    throw std::invalid_argument(pre + "time " + str(s.time) + " s or next step " + str(s.h_next) +
+                                " s out of range (|time| <= 1e9 s, step <= 1 s)");
+  const auto history = [&](const forces::HysteresisState& h, const char* what) {
+    for (double x : {h.max_pos, h.max_neg})
+      if (!(x >= 0.0 && x <= kStateBound))
+        throw std::invalid_argument(pre + what + " history value " + str(x) + " is not in [0, " +
+                                    str(kStateBound) + "]");
+  };
+  for (const auto& j : s.resistance.joints)
+    for (const auto& h : j) history(h, "joint-resistance");
+  for (const auto& r : s.restraints.restraints)
+    for (const auto& h : r) history(h, "restraint");
+  for (const auto& h : s.thorax.elements) history(h, "thorax");
+  const auto depths = [&](const std::vector<double>& v, const char* what) {
+    for (double x : v)
+      if (!(std::abs(x) <= kStateBound))
+        throw std::invalid_argument(pre + what + " history value " + str(x) + " out of range");
+  };
+  for (const auto& h : s.environment.surfaces) depths(h.max_depth, "contact");
+  for (const auto& b : s.environment.belts) {
+    depths(b.material, "belt material");
+    depths(b.max_strain, "belt strain");
+  }
+  for (const auto& h : s.environment.internal.pairs) depths(h.max_depth, "internal contact");
+  bool posture_ok = std::isfinite(s.posture.g);
+  for (const auto& t : s.posture.torque) posture_ok = posture_ok && t.allFinite();
+  for (const auto& l : s.posture.lock) posture_ok = posture_ok && l.allFinite();
+  for (const auto& t : s.posture.gravity) posture_ok = posture_ok && t.allFinite();
+  for (double k : s.posture.stiffness) posture_ok = posture_ok && std::isfinite(k);
+  if (!posture_ok) throw std::invalid_argument(pre + "non-finite posture maintenance state");
   VectorXd q = Eigen::Map<const VectorXd>(s.y.data(), m.nq);
   check_configuration(m, q);
 }

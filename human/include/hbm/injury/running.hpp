@@ -114,8 +114,16 @@ struct RunningCriteriaState {
   /// FNV-1a 64 of the payload (u64).
   std::vector<std::uint8_t> serialize() const;
   /// The inverse; throws std::invalid_argument naming what is wrong (too short, magic, version,
-  /// size, checksum, a count out of range, trailing bytes).
+  /// size, checksum, a count out of range, trailing bytes, and what validate() refuses).
   static RunningCriteriaState deserialize(std::span<const std::uint8_t> bytes);
+  /// Throws std::invalid_argument naming the field unless every value is finite and within
+  /// +-kValueBound (SI: s, m/s^2, N, N m, m, g; so that no criterion can overflow to inf: HIC's
+  /// mean to the power 2.5 stays below 1e30), the non-negative ones (times since, HIC, the head
+  /// resultant, 3 ms, the histories' resultants and integrals) >= 0, the HIC history's three
+  /// vectors of one length with increasing times up to t_last (issue 24: a state corrupted with
+  /// valid checksums gave inf criteria).
+  static constexpr double kValueBound = 1e12;
+  void validate() const;
 };
 
 /// The current values of the running criteria.
