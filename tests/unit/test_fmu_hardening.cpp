@@ -123,6 +123,45 @@ TEST(FmuHardening, SettlingWithoutASeatWarnsOfTheFall) {
   EXPECT_FALSE(held.log.contains(fmi2Warning, "fell during the settling")) << held.log.all();
 }
 
+// Item 3: unbounded work. A huge communication step ran 100000 internal steps (19 s here, 36-38 s
+// for the probe) before its Discard; a violent pulse (100 g held) threw the body 44 m through the
+// harness and the run went on with fmi2OK. Now one fmi2DoStep takes at most 20000 internal steps
+// (integrator max_num_steps), and a body that leaves the set-up (2 m from its start or 50 m/s,
+// relative to the sled) ends the step in a Discard naming the body. The state stays at the step's
+// start, and fmi2Reset brings the instance back.
+TEST(FmuHardening, TheWorkOfAStepIsBounded) {
+  {
+    Raw r;
+    ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
+    ASSERT_EQ(r.f.DoStep(r.c, 0.0, 1e-3, fmi2True), fmi2OK) << r.log.all();
+    EXPECT_EQ(r.f.DoStep(r.c, 1e-3, 1e3, fmi2True), fmi2Discard) << r.log.all();
+    EXPECT_TRUE(r.log.contains(fmi2Discard, "ros2 took 20000 steps")) << r.log.all();
+    double now = 0.0;
+    ASSERT_EQ(r.f.GetRealStatus(r.c, fmi2LastSuccessfulTime, &now), fmi2OK);
+    EXPECT_EQ(now, 1e-3);
+    EXPECT_EQ(r.f.Reset(r.c), fmi2OK);
+    EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
+  }
+  {
+    Raw r;
+    ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
+    ASSERT_EQ(r.set("sled.acc.x", -100.0 * 9.81), fmi2OK);
+    double t = 0.0;
+    fmi2Status s = fmi2OK;
+    for (int k = 0; k < 300 && s == fmi2OK; ++k, t += 1e-3) s = r.f.DoStep(r.c, t, 1e-3, fmi2True);
+    EXPECT_EQ(s, fmi2Discard) << "t = " << t << "\n" << r.log.all();
+    EXPECT_TRUE(r.log.contains(fmi2Discard, "stage bounds: body", "left the seat and the belts"))
+        << r.log.all();
+    EXPECT_LT(t, 0.3);
+  }
+  {
+    Raw r;
+    ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
+    ASSERT_EQ(r.set("sled.acc.x", 1e30), fmi2OK);
+    EXPECT_EQ(r.f.DoStep(r.c, 0.0, 1e-3, fmi2True), fmi2Discard) << r.log.all();
+  }
+}
+
 // FNV-1a 64 (the checksum of the FMU's serialized states), to forge a corrupted state whose
 // checksums are valid.
 std::uint64_t fnv1a64(const std::uint8_t* p, size_t n) {

@@ -177,6 +177,11 @@ IntegratorOptions OccupantConfig::default_integrator() {
   o.rtol = 3e-4;
   o.atol = 3e-4;
   o.max_step = 1e-3;
+  // A bound on the work of one advance_to (one fmi2DoStep): ros2 takes about 22 steps per ms in
+  // the NBDL crash (6650 in 0.3 s) and about 1 per ms at rest, so 20000 allow a communication
+  // step of the whole crash and end a runaway (fmi2DoStep with h = 1e3 s, 100000 steps took
+  // 19 s) within about 3 s (issue 24).
+  o.max_num_steps = 20000;
   // rk4 (explicit, fixed step) is stable while h |lambda| stays inside its interval on the
   // negative real axis, about 2.785: the stiffest mode at the seated start, |lambda| = 2.06e6 1/s
   // (the C1-C2 joint law's damping, `hbm model --modes`), needs h < 1.35e-6 s. (The integrator's
@@ -1187,6 +1192,33 @@ struct OccupantSimulation::Impl {
     ode.diagnosis.clear();
     for (auto& h : helper_odes) h->diagnosis.clear();
   }
+  // m, m/s: a body of the human this far from its start, or this fast, relative to the sled has
+  // left the seat and the belts (the NBDL volunteers' heads move 0.25 m at up to 7 m/s; the
+  // limbs of a 15 g run reach about 12 m/s).
+  static constexpr double kEscapeDistance = 2.0;
+  static constexpr double kEscapeSpeed = 50.0;
+  std::vector<Vec3> p0;  // m, model frame: each body's origin at the initial configuration
+  void check_bounds(const OccupantModel& om, double t_from, double t) {
+    const Model& m = om.model();
+    if (p0.empty()) {
+      Data d0(m);
+      forward_kinematics(m, d0, om.initial_configuration());
+      p0 = d0.p_base;
+    }
+    for (int b = 0; b < om.human().model.nbodies; ++b) {
+      const auto k = static_cast<size_t>(b);
+      const double dist = (data.p_base[k] - p0[k]).norm();
+      const double speed = point_velocity(data, b, Vec3::Zero()).norm();
+      if (dist > kEscapeDistance || speed > kEscapeSpeed)
+        throw OccupantError(
+            "advance_to(" + str(t) + ") from t = " + str(t_from) + ": stage bounds: body " +
+            m.body_name[k] + " is " + str(dist) + " m from where it started and moves at " +
+            str(speed) + " m/s relative to the sled (limits " + str(kEscapeDistance) + " m, " +
+            str(kEscapeSpeed) +
+            " m/s): it has left the seat and the belts; the state stays at t = " + str(t_from));
+    }
+  }
+
   ImplicitEuler euler;                 // the seated start's relaxation
   Ros2 ros{mech};                      // integrator.method ros2
   std::vector<std::uint8_t> ros_base;  // the base state of ros's Jacobian (serialized)
@@ -1195,8 +1227,12 @@ struct OccupantSimulation::Impl {
 
   // The state s moved to time t with y = [q; v; u] and the integrator's next step h_next, its
   // hysteresis histories updated at y (once per communication step, characteristic.hpp).
-  void commit(const OccupantModel& om, OccupantState& s, double t, const VectorXd& y,
-              double h_next) {
+  // With `bounded`, throws OccupantError (s unchanged) if a body of the human has left the set-up:
+  // more than kEscapeDistance from where it started or faster than kEscapeSpeed, both relative to
+  // the sled (issue 24: a 100 g pulse threw the body 44 m through the harness, and the run went
+  // on with fmi2OK).
+  void commit(const OccupantModel& om, OccupantState& s, double t, const VectorXd& y, double h_next,
+              bool bounded = false) {
     const Model& m = om.model();
     OccupantState next = s;
     next.time = t;
@@ -1206,6 +1242,7 @@ struct OccupantSimulation::Impl {
     normalize_configuration(m, q);
     const VectorXd v = y.segment(m.nq, m.nv);
     forward_kinematics(m, data, q, v);
+    if (bounded) check_bounds(om, s.time, t);
     om.thorax().update_history(q, next.thorax);
     om.restraints().update_history(data, next.restraints);
     om.resistance().update_history(q, next.resistance);
@@ -1754,7 +1791,7 @@ void OccupantSimulation::advance_to(double t_end) {
     if (!std::isfinite(y[i]))
       throw OccupantError(at + "stage state check: " + state_label(m, i) +
                           "; the state stays at t = " + str(state_.time));
-  impl_->commit(*model_, state_, impl_->integ.time(), y, impl_->integ.next_step());
+  impl_->commit(*model_, state_, impl_->integ.time(), y, impl_->integ.next_step(), true);
 }
 
 void OccupantSimulation::restore(const OccupantState& s) {
@@ -2047,7 +2084,7 @@ void OccupantSimulation::advance_ros2(double t_end) {
     if (!std::isfinite(y[i]))
       throw OccupantError(at + "stage state check: " + state_label(m, i) +
                           "; the state stays at t = " + str(state_.time));
-  p.commit(*model_, state_, t_end, y, h);
+  p.commit(*model_, state_, t_end, y, h, true);
   state_.jacobian_base = p.ros_base;
 }
 
