@@ -62,9 +62,10 @@ foreach(src IN LISTS HBM_UNIT_TESTS)
   if(name STREQUAL "test_fmu_load_cases" OR name STREQUAL "test_fmu_coupled_harness" OR
      name STREQUAL "test_posture_settle" OR name STREQUAL "test_seated_start")
     set(label "loadcase")
-  elseif(name STREQUAL "test_body_size_ladder")
-    # Tens of body builds (seconds in Release, minutes under the sanitizers): label "long", run
-    # by ./build_fmu/test.sh like the load cases.
+  elseif(name STREQUAL "test_body_size_ladder" OR name STREQUAL "test_fmu_hardening_long")
+    # Tens of body builds, or the FMU's bounds on work and memory (seconds in Release, minutes
+    # under the sanitizers, whose allocator the memory test would measure instead): label
+    # "long", run by ./build_fmu/test.sh like the load cases.
     set(label "long")
   endif()
   if(name MATCHES "^test_fmu")

@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -32,6 +33,9 @@
 #include <exception>
 #include <filesystem>
 #include <limits>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <memory>
 #include <new>
 #include <optional>
@@ -155,6 +159,16 @@ struct Instance {
   hbm::injury::RunningCriteria criteria;
   bool warned = false;  // ensure_simulation logged a warning (fmi2ExitInitializationMode says so)
 };
+
+// Instances alive (fmi2Instantiate minus fmi2FreeInstance).
+std::atomic<long> live_instances{0};
+
+// Returns the allocator's free memory to the system (glibc; elsewhere nothing to do).
+void release_free_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
 
 const hbm::fmu::Table& tab() {
   return hbm::fmu::table();
@@ -735,6 +749,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->initial_log[kCalls] = loggingOn != fmi2False;
     c->log = c->initial_log;
     log_call(*c, "fmi2Instantiate: resources '" + c->resources.string() + "'");
+    ++live_instances;
     return c.release();
   } catch (const std::exception& e) {
     return refuse(e.what());
@@ -744,6 +759,13 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 void fmi2FreeInstance(fmi2Component c) {
   if (!c) return;
   delete static_cast<Instance*>(c);
+  // The memory of freed instances stays with glibc's allocator (its arenas, one per thread that
+  // allocated: the Jacobians' helper threads), where later instances reuse it; measured, 8
+  // instances freed left 46-58 MB resident, and rounds of 8 more did not grow it (reuse, not a
+  // leak: the sanitizer build's leak check finds none). When the last instance goes, the
+  // allocator gives it back to the system (malloc_trim): 24-30 MB remain, the FMU's code and
+  // data and the caches of models (kModelCacheEntries) and seated starts (issue 24, item 8).
+  if (live_instances.fetch_sub(1) == 1) release_free_memory();
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t nCategories,

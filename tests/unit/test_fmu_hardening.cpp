@@ -48,19 +48,6 @@ fmi2Status set_string(Raw& r, const char* name, const char* value) {
   return r.f.SetString(r.c, &ref, 1, &value);
 }
 
-// Item 5: integrator.method = rk4 with the default settings failed in its first step (a
-// non-finite scapula restraint force at 0.9 ms: its fixed step, 0.1 ms, was 70 times the
-// stability limit). It now runs, with finite outputs.
-TEST(FmuHardening, Rk4RunsWithTheDefaultSettings) {
-  Raw r;
-  ASSERT_EQ(set_string(r, "integrator.method", "rk4"), fmi2OK);
-  ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
-  double t = 0.0;
-  for (int k = 0; k < 3; ++k, t += 1e-3)
-    ASSERT_EQ(r.f.DoStep(r.c, t, 1e-3, fmi2True), fmi2OK) << "step " << k << "\n" << r.log.all();
-  expect_finite_outputs(r);
-}
-
 // Item 6: parameters accepted and then failing later (or never) are refused at
 // fmi2ExitInitializationMode, naming the parameter and its range; the instance resets and runs.
 TEST(FmuHardening, OutOfRangeIntegratorAndPostureParametersAreRefusedNamingTheRange) {
@@ -121,45 +108,6 @@ TEST(FmuHardening, SettlingWithoutASeatWarnsOfTheFall) {
   ASSERT_EQ(set_string(held, "seat", "rigid"), fmi2OK);
   EXPECT_EQ(held.init(), fmi2OK) << held.log.all();
   EXPECT_FALSE(held.log.contains(fmi2Warning, "fell during the settling")) << held.log.all();
-}
-
-// Item 3: unbounded work. A huge communication step ran 100000 internal steps (19 s here, 36-38 s
-// for the probe) before its Discard; a violent pulse (100 g held) threw the body 44 m through the
-// harness and the run went on with fmi2OK. Now one fmi2DoStep takes at most 20000 internal steps
-// (integrator max_num_steps), and a body that leaves the set-up (2 m from its start or 50 m/s,
-// relative to the sled) ends the step in a Discard naming the body. The state stays at the step's
-// start, and fmi2Reset brings the instance back.
-TEST(FmuHardening, TheWorkOfAStepIsBounded) {
-  {
-    Raw r;
-    ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
-    ASSERT_EQ(r.f.DoStep(r.c, 0.0, 1e-3, fmi2True), fmi2OK) << r.log.all();
-    EXPECT_EQ(r.f.DoStep(r.c, 1e-3, 1e3, fmi2True), fmi2Discard) << r.log.all();
-    EXPECT_TRUE(r.log.contains(fmi2Discard, "ros2 took 20000 steps")) << r.log.all();
-    double now = 0.0;
-    ASSERT_EQ(r.f.GetRealStatus(r.c, fmi2LastSuccessfulTime, &now), fmi2OK);
-    EXPECT_EQ(now, 1e-3);
-    EXPECT_EQ(r.f.Reset(r.c), fmi2OK);
-    EXPECT_EQ(r.init(), fmi2OK) << r.log.all();
-  }
-  {
-    Raw r;
-    ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
-    ASSERT_EQ(r.set("sled.acc.x", -100.0 * 9.81), fmi2OK);
-    double t = 0.0;
-    fmi2Status s = fmi2OK;
-    for (int k = 0; k < 300 && s == fmi2OK; ++k, t += 1e-3) s = r.f.DoStep(r.c, t, 1e-3, fmi2True);
-    EXPECT_EQ(s, fmi2Discard) << "t = " << t << "\n" << r.log.all();
-    EXPECT_TRUE(r.log.contains(fmi2Discard, "stage bounds: body", "left the seat and the belts"))
-        << r.log.all();
-    EXPECT_LT(t, 0.3);
-  }
-  {
-    Raw r;
-    ASSERT_EQ(r.init(), fmi2OK) << r.log.all();
-    ASSERT_EQ(r.set("sled.acc.x", 1e30), fmi2OK);
-    EXPECT_EQ(r.f.DoStep(r.c, 0.0, 1e-3, fmi2True), fmi2Discard) << r.log.all();
-  }
 }
 
 // FNV-1a 64 (the checksum of the FMU's serialized states), to forge a corrupted state whose
