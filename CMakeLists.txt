@@ -17,6 +17,7 @@ endif()
 option(HBM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HBM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(HBM_WITH_MUJOCO "Build the MuJoCo comparison test and benchmark (libmujoco-dev)" ON)
+option(HBM_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; build_fmu/fuzz.sh)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -31,6 +32,18 @@ if(HBM_SANITIZE)
   # recommends, and it compiles about twice as fast as -O2 -g (the CI builds this every run).
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined -O1 -g1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(HBM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HBM_FUZZ needs clang (libFuzzer): configure with CMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Every library instrumented for the fuzzer's coverage and checked by ASan and UBSan; the
+  # targets link libFuzzer (tests/fuzz/CMakeLists.txt).
+  # -O2: the state target's steps are dominated by Eigen, which -O1 leaves uninlined.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -O2 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -60,3 +73,6 @@ add_subdirectory(fmu_src)
 add_subdirectory(modelDescription)
 add_subdirectory(validation)
 add_subdirectory(tests)
+if(HBM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -526,7 +526,10 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
     }
   };
   std::vector<std::vector<int>> groups_a, groups_b;  // per pair: the bodies of each side
-  for (const auto& [side_a, side_b] : pairs) {
+  for (const auto& sides : pairs) {
+    // (Named copies, not a structured binding: clang before 16 cannot capture one in a lambda.)
+    const std::string& side_a = sides.first;
+    const std::string& side_b = sides.second;
     const std::vector<std::string> names_a = split(side_a), names_b = split(side_b);
     const std::string name = names_a[0] + "-" + names_b[0];
     const auto fail = [&](const std::string& why) {

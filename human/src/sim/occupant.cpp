@@ -2188,7 +2188,10 @@ OccupantOutputs OccupantSimulation::outputs(bool with_energy) const {
   const Model& m = om.model();
   Data& d = impl_->data;
   EnvironmentLoads env_loads;
-  const auto [q, v, u, tau, a0] = impl_->evaluate(m, state_, "outputs", &env_loads);
+  // (Named members, not a structured binding: clang before 16 cannot capture one in a lambda.)
+  const Impl::Evaluated ev = impl_->evaluate(m, state_, "outputs", &env_loads);
+  const VectorXd &q = ev.q, &v = ev.v, &tau = ev.tau;
+  const Vec3& a0 = ev.a0;
   const VectorXd qdd = aba(m, d, q, v, tau, a0);
   if (!qdd.allFinite()) throw OccupantError("outputs: dynamics (aba): non-finite acceleration");
   rnea(m, d, q, v, qdd, a0);  // d.f: joint wrenches; d.v, d.a: velocities, accelerations
