@@ -2,14 +2,20 @@
 // hbm::sim::OccupantSimulation (human/include/hbm/sim/occupant.hpp), which knows nothing of FMI.
 // The variables and their bindings come from the table (hbm/fmu/variables.hpp).
 //
-// Everything lives in the instance (no global mutable state; the table is an immutable
-// function-local static). Every entry checks the call-order state machine of FMI 2.0
+// Everything lives in the instance (the table is an immutable function-local static; the only
+// global mutable state is the count of live instances, atomic, whose last fmi2FreeInstance
+// returns the allocator's free memory to the system). Every entry checks the call-order state machine of FMI 2.0
 // co-simulation (instantiated, initialization mode, step complete, step failed, terminated,
 // error); an illegal call, a refused value or a failure answers fmi2Error, logs why through the
 // importer's logger (category logStatusError) and leaves the instance in the error state, from
 // which fmi2Reset and fmi2FreeInstance recover. A numerical failure in fmi2DoStep answers
 // fmi2Discard (state step failed: the outputs stay those of the last successful time, which
 // fmi2GetRealStatus(fmi2LastSuccessfulTime) reports; fmi2SetFMUstate or fmi2Terminate may follow).
+// The work of a step is bounded: at most 20000 internal steps (the integrator's max_num_steps),
+// and a body 2 m from its start or at 50 m/s relative to the sled ends it in fmi2Discard naming
+// the body. In the error state fmi2GetReal answers for diagnosis (outputs NaN with a warning when
+// no simulation exists); it never answers fmi2OK with a non-finite output. A restored state is
+// checked (sizes, finite values, physical ranges) before it is taken.
 //
 // Logging: the categories of LogCategories. At fmi2Instantiate the status categories
 // (logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal) are on; loggingOn =
