@@ -186,6 +186,9 @@ function(hbm_run_refused name regex)
 endfunction()
 hbm_run_refused(typo_key "bad_typo_key.json: stop_tme: unknown key 'stop_tme' \\(known keys: fmu")
 hbm_run_refused(typo_input_key "inputs.force.colum: unknown key 'colum'")
+# Found by fuzz_load_case (issue 24): a number beyond double range was nlohmann's out_of_range,
+# which escaped the reader's catch of parse errors.
+hbm_run_refused(number_overflow "bad_number_overflow.json: not valid JSON: .*number overflow")
 hbm_run_refused(missing_file "inputs.force.file: no file 'no_such_pulse.csv'")
 hbm_run_refused(missing_fmu "fmu: no file '../fmu_mass_spring/NoSuch.fmu'")
 hbm_run_refused(unknown_unit "inputs.force.unit: unknown unit 'lbf' \\(known units: s, ms")

@@ -63,7 +63,7 @@ std::vector<RecordedScore> read_record(const std::filesystem::path& file) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(read_text(file));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(file.string() + ": not JSON (" + e.what() + ")");
   }
   if (!j.is_object() || !j.contains("scores") || !j["scores"].is_array())

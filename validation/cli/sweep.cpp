@@ -183,7 +183,7 @@ Json read_base(const std::filesystem::path& file) {
   Json j;
   try {
     j = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
     throw UsageError(file.string() + ": not JSON: " + e.what());
   }
   if (!j.is_object()) throw UsageError(file.string() + ": a load case must be a JSON object");
@@ -399,7 +399,7 @@ Sweep read_sweep(const std::filesystem::path& file) {
   Json j;
   try {
     j = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
     throw UsageError(file.string() + ": not JSON: " + e.what());
   }
   try {

@@ -79,7 +79,7 @@ ScapulaRestraintData load_scapula_restraint_data(const std::filesystem::path& pa
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw std::invalid_argument("scapula restraint JSON '" + path.string() +
                                 "': malformed: " + e.what());
   }

@@ -212,7 +212,7 @@ JointResistanceFile read_joint_resistances(const std::string& s) {
   json j;
   try {
     j = json::parse(s);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw std::invalid_argument(std::string("joint resistance JSON: ") + e.what());
   }
   return joint_resistance_from_json(j);

@@ -177,7 +177,7 @@ ModelFile read_model_file(const std::string& t) {
   Json j;
   try {
     j = Json::parse(t);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("model file: not valid JSON: ") + e.what());
   }
   return model_file_from_json(j);

@@ -216,7 +216,7 @@ BeltsCoupling belts_from_json(const Checker& c, const json& o, const std::string
     json wj;
     try {
       wj = json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
       c.fail(wk, "'" + f.string() + "' is not valid JSON: " + e.what());
     }
     b.webbing = webbing_from_json(c, wj, wk + " (" + w.get<std::string>() + ")");
@@ -318,7 +318,7 @@ LoadCase read_load_case(const fs::path& file, const fs::path& fmu) {
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw LoadCaseError("load case " + file.string() + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) c.fail("", "the top level must be a JSON object");
