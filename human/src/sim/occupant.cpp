@@ -179,8 +179,9 @@ IntegratorOptions OccupantConfig::default_integrator() {
   o.max_step = 1e-3;
   // A bound on the work of one advance_to (one fmi2DoStep): ros2 takes about 22 steps per ms in
   // the NBDL crash (6650 in 0.3 s) and about 1 per ms at rest, so 20000 allow a communication
-  // step of the whole crash and end a runaway (fmi2DoStep with h = 1e3 s, 100000 steps took
-  // 19 s) within about 3 s (issue 24).
+  // step of the whole crash and end a runaway sooner (fmi2DoStep with h = 1e3 s: 100000 steps
+  // took 19 s; FmuHardeningLong.TheWorkOfAStepIsBounded, this step among others, takes 4.0 s)
+  // (issue 24).
   o.max_num_steps = 20000;
   // rk4 (explicit, fixed step) is stable while h |lambda| stays inside its interval on the
   // negative real axis, about 2.785: the stiffest mode at the seated start, |lambda| = 2.06e6 1/s
@@ -1193,8 +1194,8 @@ struct OccupantSimulation::Impl {
     for (auto& h : helper_odes) h->diagnosis.clear();
   }
   // m, m/s: a body of the human this far from its start, or this fast, relative to the sled has
-  // left the seat and the belts (the NBDL volunteers' heads move 0.25 m at up to 7 m/s; the
-  // limbs of a 15 g run reach about 12 m/s).
+  // left the seat and the belts (in the 30-size NBDL sweep the head moves forward 0.21-0.25 m;
+  // a held 100 g pulse, which the harness does not hold, passes 50 m/s at 51 ms).
   static constexpr double kEscapeDistance = 2.0;
   static constexpr double kEscapeSpeed = 50.0;
   std::vector<Vec3> p0;  // m, model frame: each body's origin at the initial configuration
