@@ -265,8 +265,10 @@ configure() {
 
 build() {
   log "Building with ${JOBS} parallel jobs"
-  # ccache: paths below the clone hashed relative to it, so that another clone's objects match.
-  CCACHE_BASEDIR="${REPO_ROOT}" cmake --build "${BUILD_DIR}" --parallel "${JOBS}"
+  # ccache: paths below the clone hashed relative to it, and the working directory not hashed
+  # (ccache hashes it for builds with debug information, the sanitizer build's), so that another
+  # clone's objects match.
+  CCACHE_BASEDIR="${REPO_ROOT}" CCACHE_NOHASHDIR=true cmake --build "${BUILD_DIR}" --parallel "${JOBS}"
 }
 
 # ---------------------------------------------------------------------------

@@ -65,10 +65,19 @@ if ! command -v clang++ > /dev/null; then
   exit 1
 fi
 
+# The compiler cache when installed, as build.sh uses it (outside the clone, paths below the clone
+# hashed relative to it and the working directory not hashed, so that another clone's objects
+# match although this build has debug information).
+LAUNCHER=()
+if command -v ccache > /dev/null; then
+  LAUNCHER=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="${REPO_ROOT}" CCACHE_NOHASHDIR=true
+fi
 echo "==> Configuring ${BUILD_DIR} (clang, HBM_FUZZ=ON)"
 cmake -S "${REPO_ROOT}" -B "${BUILD_DIR}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DHBM_FUZZ=ON \
-  -DHBM_BUILD_BENCHMARKS=OFF -DHBM_WITH_MUJOCO=OFF > "${REPO_ROOT}/.fuzz-configure.log" 2>&1 || {
+  -DHBM_BUILD_BENCHMARKS=OFF -DHBM_WITH_MUJOCO=OFF "${LAUNCHER[@]}" \
+  > "${REPO_ROOT}/.fuzz-configure.log" 2>&1 || {
   cat "${REPO_ROOT}/.fuzz-configure.log" >&2
   exit 1
 }

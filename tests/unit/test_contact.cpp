@@ -607,6 +607,110 @@ TEST(ContactForces, FrictionOpposesSlidingAndSplitSumsToNodeForce) {
   EXPECT_NEAR((res.moment - p.cross(res.force)).norm(), 0.0, 1e-12);
 }
 
+TEST(ContactShapes, PlaneSlabHoldsEveryPointTheQueryAccepts) {
+  // Plane::slab: n.p within [lo, hi] for every point the query returns true for (over the
+  // rectangle, beyond its sides and corners), and the range is not much wider than that.
+  const Vec3 u = Vec3(1.0, 0.2, -0.1).normalized();
+  const Vec3 v = u.cross(Vec3(0.1, 0.3, 1.0)).normalized().cross(u).normalized();
+  const Plane plane(Vec3(0.4, -0.2, 0.3), u, v, 0.25, 0.15, 0.01);
+  const double max_depth = 0.05;
+  Vec3 n;
+  double lo = 0.0, hi = 0.0;
+  ASSERT_TRUE(plane.slab(max_depth, n, lo, hi));
+  EXPECT_LT((n - plane.normal()).norm(), 1e-15);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> r(-1.0, 1.0);
+  double zmin = 1e9, zmax = -1e9;
+  int accepted = 0;
+  SurfacePoint sp;
+  for (int i = 0; i < 200000; ++i) {
+    const Vec3 p = plane.origin() + 0.3 * r(rng) * u + 0.2 * r(rng) * v +
+                   0.035 * (r(rng) - 0.4) * plane.normal();
+    if (!plane.query(p, max_depth, sp)) continue;
+    ++accepted;
+    const double z = n.dot(p);
+    EXPECT_GE(z, lo);
+    EXPECT_LE(z, hi);
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+  }
+  EXPECT_GT(accepted, 10000);
+  EXPECT_LT(zmin - lo, 0.05 + 1e-6);
+  EXPECT_LT(hi - zmax, 1e-3);
+}
+
+TEST(ContactForces, TheSlabPrefilterSkipsOnlyNodesOutOfContact) {
+  // SkinContact skips the nodes whose blended normal component lies outside the plane's slab
+  // before blending their positions: with the same plane behind a surface that offers no slab,
+  // every result and every load on the bodies is the same, bit for bit, for nodes carried by two
+  // bodies at random configurations, the plane on the base and on a body.
+  class NoSlab final : public Surface {
+   public:
+    explicit NoSlab(std::shared_ptr<const Surface> s) : s_(std::move(s)) {}
+    bool query(const Vec3& p, double d, SurfacePoint& out) const override {
+      return s_->query(p, d, out);
+    }
+    void bounds(double d, Vec3& lo, Vec3& hi) const override { s_->bounds(d, lo, hi); }
+
+   private:
+    std::shared_ptr<const Surface> s_;
+  };
+  ModelBuilder mb;
+  mb.add_body(cube_spec("a", 2.0, 0.1));
+  BodySpec bs = cube_spec("b", 1.0, 0.05);
+  bs.parent = "a";
+  bs.joint = JointType::Spherical;
+  bs.placement = Transform::translation(Vec3(0.0, 0.0, 0.2));
+  mb.add_body(bs);
+  mb.add_body(cube_spec("plate", 5.0, 0.05));
+  const Model model = mb.build();
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  NodeSet nodes;
+  for (int k = 0; k < 400; ++k) {
+    NodeSet::Node n;
+    const double w = 0.5 + 0.5 * u(rng);
+    n.body = k % 3 == 0 ? std::vector<int>{1} : std::vector<int>{0, 1};
+    n.weight = k % 3 == 0 ? std::vector<double>{1.0} : std::vector<double>{w, 1.0 - w};
+    const Vec3 p(0.15 * u(rng), 0.15 * u(rng), 0.15 * u(rng));
+    for (size_t i = 0; i < n.body.size(); ++i)
+      n.local.push_back(p + 0.01 * Vec3(u(rng), u(rng), u(rng)) +
+                        (n.body[i] == 1 ? Vec3(0.0, 0.0, -0.2) : Vec3::Zero()));
+    n.area = 1e-4;
+    nodes.nodes.push_back(n);
+  }
+  nodes.pack();
+  const auto plane = std::make_shared<Plane>(Vec3(0.0, 0.0, 0.05), Vec3(1.0, 0.1, 0.0).normalized(),
+                                             Vec3(-0.1, 1.0, 0.2).normalized(), 0.3, 0.2, 0.01);
+  const auto plain = std::make_shared<NoSlab>(plane);
+  int active = 0;
+  for (int body : {-1, 2}) {
+    const SkinContact with("slab", nodes, {}, plane, body, linear_law(1e6, 1e3, 0.4));
+    const SkinContact without("no slab", nodes, {}, plain, body, linear_law(1e6, 1e3, 0.4));
+    for (int trial = 0; trial < 40; ++trial) {
+      Eigen::VectorXd q = model.neutral_configuration(), v(model.nv);
+      for (Eigen::Index i = 0; i < q.size(); ++i) q[i] += 0.1 * u(rng);
+      q.segment<3>(model.q_index[0]) = Vec3(0.05 * u(rng), 0.05 * u(rng), 0.1 * u(rng));
+      normalize_configuration(model, q);
+      for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = u(rng);
+      Data d1(model);
+      forward_kinematics(model, d1, q, v);
+      Data d2 = d1;
+      clear_external_forces(d1);
+      clear_external_forces(d2);
+      const ContactResult r1 = with.apply(d1, with.initial_history());
+      const ContactResult r2 = without.apply(d2, without.initial_history());
+      EXPECT_EQ(r1.active, r2.active);
+      EXPECT_EQ(r1.force, r2.force);
+      EXPECT_EQ(r1.moment, r2.moment);
+      for (int b = 0; b < model.nbodies; ++b)
+        EXPECT_EQ(d1.f_ext[static_cast<size_t>(b)].vec(), d2.f_ext[static_cast<size_t>(b)].vec());
+      active += r1.active;
+    }
+  }
+  EXPECT_GT(active, 200);  // contacts were there to lose
+}
+
 TEST(ContactForces, SurfaceOnABodyGetsTheReaction) {
   // A plate (the surface) on a free body and a node on another: equal and opposite loads, and the
   // normal rate includes the surface body's velocity.

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -165,6 +166,68 @@ TEST(ConvexHull, SphereSamplesAreAllInsideAndHullVertices) {
     for (const auto& pl : h.planes) EXPECT_LE(pl.head<3>().dot(p) + pl[3], 1e-12);
   }
   for (const auto& pl : h.planes) EXPECT_LT(pl[3], 0.0);  // the centre is inside every face
+}
+
+TEST(ConvexHull, EachCellsCandidatePlanesGiveTheExactLargestDistance) {
+  // The narrow phase's grid (ConvexHull::cells): for points anywhere in the box, cell corners and
+  // faces included, the largest signed plane distance over the point's cell's candidates is the
+  // largest over all planes, bit for bit, with the same first plane; a cell without candidates has
+  // the point outside; cell_outside never exceeds the point's true distance outside.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<Vec3> pts;
+    const Vec3 semi(0.05 + 0.1 * std::abs(u(rng)), 0.05 + 0.1 * std::abs(u(rng)),
+                    0.05 + 0.1 * std::abs(u(rng)));
+    for (int i = 0; i < 40 + 40 * trial; ++i) {
+      const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
+      pts.push_back(semi.cwiseProduct(d) * (0.8 + 0.2 * std::abs(u(rng))));
+    }
+    const ConvexHull h = convex_hull(pts, 0, "ellipsoid samples");
+    ASSERT_EQ(h.cell_first.size(), static_cast<size_t>(h.cells.prod()) + 1);
+    int empty = 0, inside = 0;
+    for (int n = 0; n < 20000; ++n) {
+      Vec3 x;
+      for (int a = 0; a < 3; ++a) {
+        const double f = 0.5 * (1.0 + u(rng));
+        // A quarter of the coordinates on a cell boundary (where rounding picks the cell).
+        const double g = n % 4 == 0 ? std::round(f * h.cells[a]) / h.cells[a] : f;
+        x[a] = h.lo[a] + g * (h.hi[a] - h.lo[a]);
+      }
+      double smax = -std::numeric_limits<double>::infinity();
+      int first = -1;
+      for (size_t p = 0; p < h.planes.size(); ++p) {
+        const auto& pl = h.planes[p];
+        const double s = pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] + pl[3];
+        if (s > smax) {
+          smax = s;
+          first = static_cast<int>(p);
+        }
+      }
+      const auto c = static_cast<size_t>(h.cell_of(x));
+      EXPECT_LE(h.cell_outside[c], std::max(smax, 0.0)) << "trial " << trial;
+      if (h.cell_first[c] == h.cell_first[c + 1]) {
+        ++empty;
+        EXPECT_GT(smax, 0.0) << "a cell without candidates holds a point inside";
+        continue;
+      }
+      double cmax = -std::numeric_limits<double>::infinity();
+      int cfirst = -1;
+      for (int i = h.cell_first[c]; i < h.cell_first[c + 1]; ++i) {
+        const auto& pl = h.planes[h.cell_planes[static_cast<size_t>(i)]];
+        const double s = pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] + pl[3];
+        if (s > cmax) {
+          cmax = s;
+          cfirst = h.cell_planes[static_cast<size_t>(i)];
+        }
+      }
+      EXPECT_EQ(cmax, smax) << "trial " << trial << " point " << x.transpose();
+      EXPECT_EQ(cfirst, first);
+      inside += smax <= 0.0 ? 1 : 0;
+    }
+    EXPECT_GT(empty, 100);  // both kinds of cell were met
+    EXPECT_GT(inside, 1000);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

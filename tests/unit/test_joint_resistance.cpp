@@ -299,6 +299,52 @@ TEST(JointResistance3D, RotationVectorAndJacobian) {
   EXPECT_LT((fd - inverse_right_jacobian(phi) * w).norm(), 1e-8);
 }
 
+TEST(JointResistance3D, RotationVectorAcrossItsBranchesAndOfAnyNorm) {
+  // The log map takes the series for atan below 11.4 deg (s <= w / 10) and std::atan2 above, the
+  // small-angle form below |v| = 1e-8 w; each agrees with the angle-axis it was made from, and a
+  // quaternion of another norm (or of the opposite sign) gives the same vector.
+  const Vec3 axis = Vec3(0.3, -0.5, 0.8).normalized();
+  const double limit = 4.0 * std::atan(0.1);  // rad, where s = w / 10
+  for (double a : {1e-10, 1e-6, 1e-3, 0.05, 0.9 * limit, limit * (1.0 - 1e-12),
+                   limit * (1.0 + 1e-12), 1.1 * limit, 1.0, 3.0, 3.14}) {
+    const Quat q(Eigen::AngleAxisd(a, axis));
+    const Vec3 phi = rotation_vector(q);
+    EXPECT_LT((phi - a * axis).norm(), 4e-16 * a) << "angle " << a;
+    for (double scale : {2.5, 1e-3, -1.0}) {
+      Quat qs = q;
+      qs.coeffs() *= scale;
+      EXPECT_LT((rotation_vector(qs) - phi).norm(), 4e-16 * a) << "angle " << a << " x" << scale;
+    }
+  }
+}
+
+TEST(JointResistance3D, TheMomentIsTheJacobianTransposeOfTheLawsAtTheRate) {
+  // generalized_force applies Jr^-1 and Jr^-T as cross products: it must equal
+  // -Jr^-T m(phi, Jr^-1 omega) built with inverse_right_jacobian's matrix, for large and small
+  // rotations (both branches of the coefficient b).
+  JointResistance jr;
+  jr.joint = "j";
+  jr.kind = ResistanceKind::Spherical;
+  const double k[3] = {12.0, 20.0, 7.0}, c[3] = {0.5, 0.2, 0.9};
+  for (int i = 0; i < 3; ++i)
+    jr.axes.push_back({Characteristic::linear(k[i], c[i]), 0.02 * (i - 1), ""});
+  const Vec3 w(0.7, -1.3, 0.4);  // rad/s, body frame
+  for (double a : {1e-4, 0.005, 0.02, 0.3, 1.7}) {
+    const Vec3 phi = a * Vec3(0.3, -0.5, 0.8).normalized();
+    const Quat q(Eigen::AngleAxisd(a, phi.normalized()));
+    Eigen::VectorXd qj(4), tau(3);
+    qj << q.w(), q.x(), q.y(), q.z();
+    JointHistory h(3);
+    jr.generalized_force(qj, w, h, tau);
+    const Mat3 Jinv = inverse_right_jacobian(phi);
+    const Vec3 phidot = Jinv * w;
+    Vec3 m;
+    for (int i = 0; i < 3; ++i) m[i] = k[i] * (phi[i] - jr.axes[i].offset) + c[i] * phidot[i];
+    const Vec3 expected = -(Jinv.transpose() * m);
+    EXPECT_LT((Vec3(tau) - expected).norm(), 1e-13 * expected.norm()) << "angle " << a;
+  }
+}
+
 namespace {
 
 // Work done on a spherical joint by its resistance along the closed path

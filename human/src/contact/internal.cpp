@@ -190,39 +190,24 @@ double max_plane_distance(const ConvexHull& h, const Vec3& x, int& face) {
   return smax;
 }
 
-// The same for the narrow phase, which only needs the depth of a point inside: returns false as
-// soon as a face has x outside, trying first the face `hint` (the one that rejected the previous
-// node: neighbouring nodes tend to lie outside the same face), which it updates.
-// The planes are taken a block at a time (ConvexHull::plane_blocks), with the same arithmetic and
-// the same choices as one at a time: the first plane with x outside, the first of the largest
-// distances.
-bool inside_depth(const ConvexHull& h, const Vec3& x, int& hint, double& depth, int& face) {
-  constexpr int B = ConvexHull::kPlaneBlock;
-  const auto n = static_cast<int>(h.planes.size());
-  if (hint >= 0 && hint < n) {
-    const Eigen::Vector4d& pl = h.planes[static_cast<size_t>(hint)];
-    if (pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] + pl[3] > 0.0) return false;
-  }
+// The same for the narrow phase, which only needs the depth of a point inside (x in the hull's
+// box): returns false as soon as a face has x outside. Only the candidate planes of x's cell
+// (ConvexHull::cell_planes) are tried: the largest distance over them is the largest over all
+// planes, with the same arithmetic and the same choice (the first of the largest), so the result
+// is max_plane_distance's, bit for bit.
+bool inside_depth(const ConvexHull& h, const Vec3& x, double& depth, int& face) {
+  const auto c = static_cast<size_t>(h.cell_of(x));
+  const std::uint16_t* it = h.cell_planes.data() + h.cell_first[c];
+  const std::uint16_t* const end = h.cell_planes.data() + h.cell_first[c + 1];
+  if (it == end) return false;  // the cell lies wholly outside
   double smax = -std::numeric_limits<double>::infinity();
-  const double* p = h.plane_blocks.data();
-  const auto blocks = static_cast<int>(h.plane_blocks.size()) / (4 * B);
-  for (int k = 0; k < blocks; ++k, p += 4 * B) {
-    double s[B];
-    for (int i = 0; i < B; ++i)
-      s[i] = p[i] * x[0] + p[B + i] * x[1] + p[2 * B + i] * x[2] + p[3 * B + i];
-    double m = s[0];
-    for (int i = 1; i < B; ++i) m = std::max(m, s[i]);
-    if (m > 0.0) {
-      int i = 0;
-      while (!(s[i] > 0.0)) ++i;
-      hint = k * B + i;
-      return false;
-    }
-    if (m > smax) {
-      int i = 0;
-      while (s[i] != m) ++i;
-      smax = m;
-      face = k * B + i;
+  for (; it != end; ++it) {
+    const Eigen::Vector4d& pl = h.planes[*it];
+    const double s = pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] + pl[3];
+    if (s > 0.0) return false;
+    if (s > smax) {
+      smax = s;
+      face = *it;
     }
   }
   depth = -smax;
@@ -267,21 +252,74 @@ void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
   const Mat3 M = R.transpose() * pa.R;
   const Vec3 t = R.transpose() * (pa.o - o);
   const Vec3 lo = hb.lo.array() - kSweepMargin, hi = hb.hi.array() + kSweepMargin;
-  int hint = -1;  // the face that rejected the last node
-  for (size_t j = 0; j < pr.nodes.size(); ++j) {
-    const Vec3 y = M * pr.local_a[j] + t;
-    if ((y.array() < lo.array()).any() || (y.array() > hi.array()).any()) continue;
-    const int k = pr.nodes[j];
-    const Vec3 p = nodes.position(data, k);
-    const Vec3 x = R.transpose() * (p - o);
-    if (!in_box(x, hb)) continue;
-    ++stats.nodes_tested;
-    int face = -1;
-    double depth = 0.0;
-    if (!inside_depth(hb, x, hint, depth, face) || depth <= 0.0 || depth > max_depth) continue;
-    ++stats.nodes_active;
-    f(NodeContact{static_cast<int>(j), k, depth, p, x,
-                  R * hb.planes[static_cast<size_t>(face)].head<3>()});
+  const bool packed = nodes.packed();
+  const size_t n = pr.nodes.size();
+  const double* lx = pr.local_soa.data();
+  const double* ly = lx + n;
+  const double* lz = ly + n;
+  // The prefilter a chunk at a time: first whether each node's A-fixed position falls in B's
+  // grown box (no branches, vectorisable), then the nodes that do.
+  constexpr size_t kChunk = 64;
+  const double m00 = M(0, 0), m01 = M(0, 1), m02 = M(0, 2), m10 = M(1, 0), m11 = M(1, 1),
+               m12 = M(1, 2), m20 = M(2, 0), m21 = M(2, 1), m22 = M(2, 2);
+  const double t0 = t[0], t1 = t[1], t2 = t[2];
+  const double lo0 = lo[0], lo1 = lo[1], lo2 = lo[2], hi0 = hi[0], hi1 = hi[1], hi2 = hi[2];
+  double near[kChunk];   // m, how far the node's A-fixed position lies outside the box
+  double ya[3][kChunk];  // m, B's frame: the nodes' A-fixed positions
+  for (size_t j0 = 0; j0 < n; j0 += kChunk) {
+    const size_t m = std::min(kChunk, n - j0);
+    for (size_t i = 0; i < m; ++i) {
+      const double x0 = lx[j0 + i], x1 = ly[j0 + i], x2 = lz[j0 + i];
+      const double y0 = m00 * x0 + m01 * x1 + m02 * x2 + t0;
+      const double y1 = m10 * x0 + m11 * x1 + m12 * x2 + t1;
+      const double y2 = m20 * x0 + m21 * x1 + m22 * x2 + t2;
+      ya[0][i] = y0;
+      ya[1][i] = y1;
+      ya[2][i] = y2;
+      // The largest distance outside the box's six faces (<= 0: inside).
+      near[i] = std::max(std::max(std::max(lo0 - y0, y0 - hi0), std::max(lo1 - y1, y1 - hi1)),
+                         std::max(lo2 - y2, y2 - hi2));
+    }
+    // The nodes in the box, gathered without a branch per node (which half of them would
+    // mispredict).
+    unsigned char pass[kChunk];
+    size_t count = 0;
+    for (size_t i = 0; i < m; ++i) {
+      pass[count] = static_cast<unsigned char>(i);
+      count += near[i] <= 0.0 ? 1 : 0;
+    }
+    for (size_t c = 0; c < count; ++c) {
+      const size_t j = j0 + pass[c];
+      // The node's A-fixed position is within the sweep margin of the node (the prefilter's
+      // premise), so a node whose A-fixed position lies in a cell farther outside B's hull than
+      // the margin is outside too.
+      const Vec3 y(ya[0][pass[c]], ya[1][pass[c]], ya[2][pass[c]]);
+      if (in_box(y, hb) && hb.cell_outside[static_cast<size_t>(hb.cell_of(y))] > kSweepMargin)
+        continue;
+      const int k = pr.nodes[j];
+      Vec3 p;
+      if (packed) {
+        // NodeSet::position written out (the call was a tenth of this loop's cost).
+        p.setZero();
+        for (auto cr = nodes.carriers.begin() + nodes.first[static_cast<size_t>(k)],
+                  e = nodes.carriers.begin() + nodes.first[static_cast<size_t>(k) + 1];
+             cr != e; ++cr)
+          p += cr->weight * point_position(data, cr->body, cr->local);
+      } else {
+        p = nodes.position(data, k);
+      }
+      const Vec3 d = p - o;
+      Vec3 x;
+      for (int a = 0; a < 3; ++a) x[a] = R(0, a) * d[0] + R(1, a) * d[1] + R(2, a) * d[2];
+      if (!in_box(x, hb)) continue;
+      ++stats.nodes_tested;
+      int face = -1;
+      double depth = 0.0;
+      if (!inside_depth(hb, x, depth, face) || depth <= 0.0 || depth > max_depth) continue;
+      ++stats.nodes_active;
+      f(NodeContact{static_cast<int>(j), k, depth, p, x,
+                    R * hb.planes[static_cast<size_t>(face)].head<3>()});
+    }
   }
 }
 
@@ -316,6 +354,59 @@ bool box_overlap_gjk(const ConvexHull& a, const Mat3& Ra, const Vec3& oa, double
 }
 
 }  // namespace detail
+
+namespace {
+
+// The narrow phase's grid of candidate planes (ConvexHull::cells): cells of equal size along
+// each axis, about the box's largest extent over kMaxCells.
+void build_cells(ConvexHull& h) {
+  if (h.planes.size() > 65535) throw std::invalid_argument("convex hull: too many planes");
+  const Vec3 ext = h.hi - h.lo;
+  const double edge = std::max(ext.maxCoeff() / ConvexHull::kMaxCells, 1e-6);
+  for (int a = 0; a < 3; ++a) {
+    h.cells[a] = std::clamp(static_cast<int>(std::ceil(ext[a] / edge)), 1, ConvexHull::kMaxCells);
+    h.cell_size[a] = std::max(ext[a], 1e-9) / h.cells[a];
+    h.inv_cell_size[a] = 1.0 / h.cell_size[a];
+  }
+  const Vec3 half = 0.5 * h.cell_size;
+  const int n = h.cells.prod();
+  h.cell_first.assign(1, 0);
+  h.cell_first.reserve(static_cast<size_t>(n) + 1);
+  h.cell_planes.clear();
+  h.cell_outside.clear();
+  std::vector<double> s(h.planes.size());
+  for (int k = 0; k < h.cells[2]; ++k) {
+    for (int j = 0; j < h.cells[1]; ++j) {
+      for (int i = 0; i < h.cells[0]; ++i) {
+        const Vec3 c = h.lo + h.cell_size.cwiseProduct(Vec3(i + 0.5, j + 0.5, k + 0.5));
+        size_t m = 0;
+        double out = 0.0;  // m, the largest smallest distance over the cell of a plane
+        for (size_t p = 0; p < h.planes.size(); ++p) {
+          const Vec3 np = h.planes[p].head<3>();
+          s[p] = np.dot(c) + h.planes[p][3];
+          if (s[p] > s[m]) m = p;
+          out = std::max(out, s[p] - np.cwiseAbs().dot(half));
+        }
+        // A plane with the whole cell outside (its smallest distance over the cell > 0).
+        const bool outside = out > ConvexHull::kCellSlack;
+        h.cell_outside.push_back(outside ? out - ConvexHull::kCellSlack : 0.0);
+        if (!outside) {
+          const Vec3 nm = h.planes[m].head<3>();
+          for (size_t p = 0; p < h.planes.size(); ++p) {
+            // Plane p can be the largest somewhere in the cell only if it exceeds plane m
+            // somewhere: (s_p - s_m)(c) + max over the cell of (n_p - n_m).(x - c) >= 0.
+            const double reach = (h.planes[p].head<3>() - nm).cwiseAbs().dot(half);
+            if (p == m || s[p] - s[m] + reach >= -ConvexHull::kCellSlack)
+              h.cell_planes.push_back(static_cast<std::uint16_t>(p));
+          }
+        }
+        h.cell_first.push_back(static_cast<int>(h.cell_planes.size()));
+      }
+    }
+  }
+}
+
+}  // namespace
 
 ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::string& what) {
   const auto fail = [&](const std::string& why) {
@@ -468,16 +559,6 @@ ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::str
     });
     if (!known) h.planes.emplace_back(f.n.x(), f.n.y(), f.n.z(), f.d);
   }
-  constexpr int B = ConvexHull::kPlaneBlock;
-  const size_t blocks = (h.planes.size() + B - 1) / B;
-  h.plane_blocks.assign(4 * B * blocks, 0.0);
-  for (size_t i = 0; i < blocks * B; ++i) {
-    const size_t k = i / B, j = i % B;
-    const Eigen::Vector4d pl =
-        i < h.planes.size() ? h.planes[i] : Eigen::Vector4d(0.0, 0.0, 0.0, -1e300);
-    for (size_t c = 0; c < 4; ++c)
-      h.plane_blocks[4 * B * k + c * B + j] = pl[static_cast<Eigen::Index>(c)];
-  }
   h.lo = h.hi = h.vertices.front();
   for (const Vec3& v : h.vertices) {
     h.centre += v;
@@ -486,6 +567,7 @@ ConvexHull convex_hull(const std::vector<Vec3>& points, int body, const std::str
   }
   h.centre /= static_cast<double>(h.vertices.size());
   for (const Vec3& v : h.vertices) h.radius = std::max(h.radius, (v - h.centre).norm());
+  build_cells(h);
   return h;
 }
 
@@ -622,6 +704,11 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
       p.local_a.push_back(data.R_base[a].transpose() *
                           (pos[static_cast<size_t>(k)] - data.p_base[a]));
     }
+    const size_t n = p.local_a.size();
+    p.local_soa.assign(3 * n, 0.0);
+    for (size_t j = 0; j < n; ++j)
+      for (size_t c = 0; c < 3; ++c)
+        p.local_soa[c * n + j] = p.local_a[j][static_cast<Eigen::Index>(c)];
   }
 
   // The pairs' own laws.

@@ -251,6 +251,16 @@ void Plane::bounds(double max_depth, Vec3& lo, Vec3& hi) const {
   hi = centre + h + Vec3::Constant(m);
 }
 
+bool Plane::slab(double max_depth, Vec3& n, double& lo, double& hi) const {
+  const double zlo = -std::max(max_depth, 2.0 * r_);
+  const double c = o_.dot(n_);
+  const double m = kBoundsMargin * (1.0 + std::abs(c) - zlo);
+  n = n_;
+  lo = c + zlo - m;
+  hi = c + m;
+  return true;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Ellipsoid: Eberly (2013), "Distance from a point to an ellipse, an ellipsoid, or a
 // hyperellipsoid", sections 2.9 and 3.9 (robust bisection, points inside and outside).
@@ -604,6 +614,19 @@ SkinContact::SkinContact(std::string name, const NodeSet& nodes, std::vector<int
     require(node.area >= 0.0 && std::isfinite(node.area), name_, where + ": area must be >= 0");
   }
   surface_->bounds(law_.max_depth, lo_, hi_);
+  slab_ = surface_->slab(law_.max_depth, slab_n_, slab_lo_, slab_hi_);
+  slab_first_.assign(1, 0);
+  for (const int k : ids_) {
+    const NodeSet::Node& node = nodes.nodes[static_cast<size_t>(k)];
+    for (size_t i = 0; i < node.body.size(); ++i) {
+      auto it = std::find(slab_bodies_.begin(), slab_bodies_.end(), node.body[i]);
+      if (it == slab_bodies_.end()) it = slab_bodies_.insert(it, node.body[i]);
+      slab_carriers_.push_back(
+          SlabCarrier{node.local[i], node.weight[i], static_cast<int>(it - slab_bodies_.begin())});
+    }
+    slab_first_.push_back(static_cast<int>(slab_carriers_.size()));
+  }
+  if (static_cast<int>(slab_bodies_.size()) > kMaxSlabBodies) slab_ = false;
   // Groups by main body (largest weight), in first-seen order.
   for (size_t idx = 0; idx < ids_.size(); ++idx) {
     const NodeSet::Node& node = nodes.nodes[static_cast<size_t>(ids_[idx])];
@@ -656,12 +679,35 @@ ContactResult SkinContact::apply(Data& data, const ContactHistory& history) cons
   const Mat3 R = on_body ? data.R_base[b] : Mat3::Identity();  // S -> base
   const Vec3 o = on_body ? data.p_base[b] : Vec3::Zero();      // m, S origin in base coords
   SurfacePoint sp;
+  // The slab prefilter's per-body terms, made when a first group is near.
+  std::array<Vec3, kMaxSlabBodies> slab_a;
+  std::array<double, kMaxSlabBodies> slab_c;
+  bool slab_ready = false;
+  const Vec3 slab_nb = on_body ? Vec3(R * slab_n_) : slab_n_;  // base coordinates
+  const double slab_off = on_body ? slab_nb.dot(o) : 0.0;      // m
   for (const Group& g : groups_) {
     const auto gb = static_cast<size_t>(g.body);
     if (!group_near(data.R_base[gb] * g.centre + data.p_base[gb], g.radius, on_body, R, o, lo_,
                     hi_))
       continue;
+    if (slab_ && !slab_ready) {
+      for (size_t i = 0; i < slab_bodies_.size(); ++i) {
+        const auto bi = static_cast<size_t>(slab_bodies_[i]);
+        slab_a[i] = data.R_base[bi].transpose() * slab_nb;
+        slab_c[i] = slab_nb.dot(data.p_base[bi]);
+      }
+      slab_ready = true;
+    }
     for (size_t idx : g.idx) {
+      if (slab_) {
+        double z = -slab_off;
+        for (int c = slab_first_[idx], e = slab_first_[idx + 1]; c < e; ++c) {
+          const SlabCarrier& sc = slab_carriers_[static_cast<size_t>(c)];
+          const auto slot = static_cast<size_t>(sc.slot);
+          z += sc.weight * (slab_a[slot].dot(sc.local) + slab_c[slot]);
+        }
+        if (z < slab_lo_ || z > slab_hi_) continue;
+      }
       const int k = ids_[idx];
       const Vec3 p = nodes_->position(data, k);                    // base coordinates
       const Vec3 x = on_body ? Vec3(R.transpose() * (p - o)) : p;  // frame S

@@ -48,6 +48,16 @@ Curve::Curve(std::vector<double> d, std::vector<double> g, const std::string& wh
     const double w2 = h[k] + 2.0 * h[k - 1];
     m_[k] = (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k]);
   }
+  seg_.resize(n - 1);
+  for (size_t k = 0; k + 1 < n; ++k) {
+    const double dg = g_[k + 1] - g_[k];
+    seg_[k] = {d_[k],
+               1.0 / h[k],
+               g_[k],
+               h[k] * m_[k],
+               3.0 * dg - h[k] * (2.0 * m_[k] + m_[k + 1]),
+               -2.0 * dg + h[k] * (m_[k] + m_[k + 1])};
+  }
 }
 
 namespace {
@@ -65,12 +75,9 @@ double Curve::value(double d) const {
   if (d <= 0.0) return 0.0;
   const size_t n = d_.size();
   if (d >= d_[n - 1]) return g_[n - 1] + m_[n - 1] * (d - d_[n - 1]);
-  const size_t k = segment(d_, d);
-  const double h = d_[k + 1] - d_[k];
-  const double t = (d - d_[k]) / h;
-  const double t2 = t * t, t3 = t2 * t;
-  return (2 * t3 - 3 * t2 + 1) * g_[k] + (t3 - 2 * t2 + t) * h * m_[k] +
-         (-2 * t3 + 3 * t2) * g_[k + 1] + (t3 - t2) * h * m_[k + 1];
+  const Segment& s = seg_[segment(d_, d)];
+  const double t = (d - s.d0) * s.inv_h;
+  return s.c0 + t * (s.c1 + t * (s.c2 + t * s.c3));
 }
 
 double Curve::slope(double d) const {

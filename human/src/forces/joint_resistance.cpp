@@ -6,18 +6,62 @@
 
 namespace hbm::forces {
 
-Vec3 rotation_vector(const Quat& q_in) {
-  Quat q = q_in.normalized();
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // the same rotation, angle in [0, pi]
-  const Vec3 v = q.vec();
+namespace {
+
+// The log map of a quaternion q (of any positive norm: the formulas are ratios of its
+// components, so q needs no normalisation), and the coefficient b of [phi]x^2 in
+// Jr^-1(phi) = I + [phi]x / 2 + b [phi]x^2, b = 1/theta^2 - cot(theta/2) / (2 theta), from the
+// quaternion itself: with q = (w, v), w >= 0 (-q is the same rotation), s = |v|,
+// theta = 2 atan2(s, w) and cot(theta/2) = w / s, so b = (2 s - w theta) / (2 theta^2 s) and no
+// tangent is evaluated.
+struct LogMap {
+  Vec3 phi;  // rad
+  double b;  // 1/rad^2
+};
+
+// atan2(s, w) for s >= 0, w > 0 with s <= w / 10 (a rotation below 11.4 deg, most of the
+// spine's): the Maclaurin series atan z = sum (-1)^n z^(2n+1) / (2n+1), z = s / w, to n = 8; the
+// first term left out is below z^19 / 19 <= 5.3e-21 (relative 5.3e-20), under the rounding.
+// Elsewhere std::atan2. A tenth of the joint resistance's cost was std::atan2 (issue 23).
+double half_angle(double s, double w) {
+  if (!(s <= 0.1 * w)) return std::atan2(s, w);
+  const double z = s / w, z2 = z * z;
+  double p = 1.0 / 17.0;
+  for (const double c :
+       {-1.0 / 15.0, 1.0 / 13.0, -1.0 / 11.0, 1.0 / 9.0, -1.0 / 7.0, 1.0 / 5.0, -1.0 / 3.0, 1.0})
+    p = p * z2 + c;
+  return z * p;
+}
+
+LogMap log_map(const Quat& q) {
+  const double sign = q.w() < 0.0 ? -1.0 : 1.0;  // the angle in [0, pi]
+  const double w = sign * q.w();
+  const Vec3 v = sign * q.vec();
   const double s = v.norm();
-  if (s < 1e-8) {
-    // theta = 2 atan2(s, w) ~ 2 s / w (1 - s^2 / (3 w^2)); error O(s^5).
-    const double w = q.w();
-    return v * (2.0 / w) * (1.0 - s * s / (3.0 * w * w));
+  LogMap out;
+  double theta;  // rad, |phi|
+  if (s < 1e-8 * w) {
+    // theta = 2 atan2(s, w) ~ 2 s / w (1 - s^2 / (3 w^2)); error O((s/w)^5).
+    const double f = (2.0 / w) * (1.0 - s * s / (3.0 * w * w));
+    theta = f * s;
+    out.phi = f * v;
+  } else {
+    theta = 2.0 * half_angle(s, w);
+    out.phi = v * (theta / s);
   }
-  const double theta = 2.0 * std::atan2(s, q.w());
-  return v * (theta / s);
+  if (theta < 1e-2) {
+    const double t2 = theta * theta;
+    out.b = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0;  // Taylor series, error O(theta^6)
+  } else {
+    out.b = (2.0 * s - w * theta) / (2.0 * theta * theta * s);
+  }
+  return out;
+}
+
+}  // namespace
+
+Vec3 rotation_vector(const Quat& q_in) {
+  return log_map(q_in).phi;
 }
 
 Mat3 inverse_right_jacobian(const Vec3& phi) {
@@ -103,6 +147,11 @@ Vec3 anatomical_rotation_vector(const Ref& f, const Quat& q) {
   return rotation_vector(f.C * q.normalized() * f.D);
 }
 
+LogMap anatomical_log_map(const Ref& f, const Quat& q) {
+  if (f.identity) return log_map(q);
+  return log_map(f.C * q * f.D);  // C, D unit quaternions
+}
+
 }  // namespace
 
 Eigen::VectorXd JointResistance::law_coordinates(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -160,17 +209,22 @@ void JointResistance::generalized_force(const Eigen::Ref<const Eigen::VectorXd>&
     case ResistanceKind::Spherical:
     case ResistanceKind::SixDof: {
       const int r0 = kind == ResistanceKind::SixDof ? 3 : 0;  // first rotational law
-      const Vec3 phi = anatomical_rotation_vector(f, quat_from(q, r0));
-      const Mat3 Jinv = inverse_right_jacobian(phi);
-      // omega_A = D^T omega (the child's anatomical frame), phidot = Jr^-1 omega_A.
-      const Vec3 w = v.segment<3>(r0);
-      const Vec3 phidot = f.identity ? Vec3(Jinv * w) : Vec3(Jinv * (f.D_m.transpose() * w));
+      const LogMap lm = anatomical_log_map(f, quat_from(q, r0));
+      const Vec3& phi = lm.phi;
+      // omega_A = D^T omega (the child's anatomical frame), phidot = Jr^-1 omega_A, and the
+      // moment t = Jr^-T m, with Jr^-1 = I + [phi]x / 2 + b [phi]x^2 applied as cross products
+      // ([phi]x^T = -[phi]x).
+      const Vec3 w =
+          f.identity ? Vec3(v.segment<3>(r0)) : Vec3(f.D_m.transpose() * v.segment<3>(r0));
+      const Vec3 pw = phi.cross(w);
+      const Vec3 phidot = w + 0.5 * pw + lm.b * phi.cross(pw);
       Vec3 m;
       for (int i = 0; i < 3; ++i) {
         const AxisLaw& a = axes[r0 + i];
         m[i] = a.law.resistance(phi[i] - a.offset, phidot[i], h[r0 + i]);
       }
-      const Vec3 t = Jinv.transpose() * m;
+      const Vec3 pm = phi.cross(m);
+      const Vec3 t = m - 0.5 * pm + lm.b * phi.cross(pm);
       tau.segment<3>(r0) = f.identity ? Vec3(-t) : Vec3(-(f.D_m * t));
       if (r0 == 3) {
         // Translations read in P: x = C p, xdot = C pdot; tau_lin = -C^T R.

@@ -33,6 +33,7 @@
 // (the chin on the chest: contact/chin_chest.json, a softer, more dissipative soft-tissue law).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -49,11 +50,32 @@ struct ConvexHull {
   Vec3 centre = Vec3::Zero();                 // m, body frame: the vertices' mean
   double radius = 0.0;                        // m, the largest vertex distance from the centre
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // m, body frame: the vertices' box
-  /// The planes again, in blocks of kPlaneBlock: (n_x, n_y, n_z, d) of each plane of a block
-  /// stored as four runs (1, 1, 1, m), padded with planes no point is outside of ((0, 0, 0,
-  /// -1e300)): the narrow phase's loop over the planes, a block at a time (vectorisable).
-  static constexpr int kPlaneBlock = 4;
-  std::vector<double> plane_blocks;
+  /// The narrow phase's grid over the box [lo, hi]: cells[0] x cells[1] x cells[2] cells of
+  /// size cell_size (m, body frame), x fastest. With m the plane of largest signed distance at
+  /// a cell's centre c and h the cell's half size, plane p is a candidate of the cell if
+  /// (s_p - s_m)(c) + |n_p - n_m|.h >= -kCellSlack (|.| componentwise): otherwise plane p lies
+  /// below plane m everywhere in the cell and is never the largest there, so the largest over the
+  /// candidates is the largest over all planes, exactly. A cell that some plane has wholly
+  /// outside (s_p(c) - |n_p|.h > kCellSlack) has no candidates. Cell i's planes (indices into
+  /// planes, ascending) are cell_planes[cell_first[i] .. cell_first[i + 1]).
+  static constexpr int kMaxCells = 16;        // per axis
+  static constexpr double kCellSlack = 1e-9;  // m, covers the rounding of the distances
+  Eigen::Vector3i cells = Eigen::Vector3i::Zero();
+  Vec3 cell_size = Vec3::Zero();      // m
+  Vec3 inv_cell_size = Vec3::Zero();  // 1/m
+  std::vector<int> cell_first;
+  std::vector<std::uint16_t> cell_planes;
+  std::vector<double> cell_outside;  // m, per cell: a lower bound of how far every point of the
+                                     // cell lies outside the hull (0: none known)
+  /// The cell of x (m, body frame; in [lo, hi], clamped to the grid otherwise).
+  int cell_of(const Vec3& x) const {
+    int idx[3];
+    for (int a = 0; a < 3; ++a) {
+      const int i = static_cast<int>((x[a] - lo[a]) * inv_cell_size[a]);
+      idx[a] = i < 0 ? 0 : (i >= cells[a] ? cells[a] - 1 : i);
+    }
+    return idx[0] + cells[0] * (idx[1] + cells[1] * idx[2]);
+  }
 };
 
 /// Builds the convex hull of points (m, any frame; at least 4 not coplanar). Throws
@@ -81,7 +103,9 @@ struct InternalPair {
   std::vector<Vec3> local_a;  // m, those nodes in A's body frame at the reference configuration
                               // (a prefilter: a node whose A-fixed position lies outside B's box
                               // grown by the sweep margin is not evaluated)
-  int law = 0;                // index of its law in InternalContact::laws() (0: the default)
+  std::vector<double> local_soa;  // m, local_a again as three runs x..., y..., z... (the
+                                  // prefilter's loop, vectorisable)
+  int law = 0;                    // index of its law in InternalContact::laws() (0: the default)
 };
 
 /// Largest penetration per node of each pair (for the unloading curve).

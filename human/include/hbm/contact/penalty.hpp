@@ -102,6 +102,12 @@ class Surface {
   /// An axis-aligned box (frame S) that contains every point the query can return true for with
   /// max_depth: for the broad phase.
   virtual void bounds(double max_depth, Vec3& lo, Vec3& hi) const = 0;
+  /// A unit direction n (frame S) and a range [lo, hi] (m) with lo <= n.p <= hi for every point
+  /// p the query can return true for with max_depth: a prefilter that needs one component of a
+  /// point only. Returns false if the surface gives none (the default).
+  virtual bool slab(double /*max_depth*/, Vec3& /*n*/, double& /*lo*/, double& /*hi*/) const {
+    return false;
+  }
 };
 
 /// A finite plane: a rectangle centred at `origin`, spanned by unit `u` (half length a) and
@@ -118,6 +124,8 @@ class Plane final : public Surface {
         double edge_radius = 0.01);
   bool query(const Vec3& p, double max_depth, SurfacePoint& out) const override;
   void bounds(double max_depth, Vec3& lo, Vec3& hi) const override;
+  /// n the normal, n.p in [n.o - max(max_depth, 2 r), n.o] (the z range of bounds()).
+  bool slab(double max_depth, Vec3& n, double& lo, double& hi) const override;
   const Vec3& origin() const { return o_; }
   Vec3 normal() const { return n_; }
   const Vec3& u() const { return u_; }  // unit, frame S
@@ -222,8 +230,7 @@ struct NodeSet {
   };
   std::vector<Carrier> carriers;  // pack(): node k's carriers are [first[k], first[k + 1])
   std::vector<int> first;         // pack(): (nodes + 1) offsets into carriers
-
- private:
+  /// Whether the table is that of the current nodes.
   bool packed() const { return first.size() == nodes.size() + 1; }
 };
 
@@ -273,6 +280,23 @@ class SkinContact {
   int body_;
   ContactLaw law_;
   Vec3 lo_, hi_;  // m, frame S: surface_->bounds(law_.max_depth), the broad-phase box
+  // The slab prefilter (Surface::slab), where the surface gives one: a node whose component
+  // n.x (x in frame S) lies outside [slab_lo_, slab_hi_] is skipped before its position is
+  // blended. That component is blended from the carriers directly, n_base.p = sum w_i (a_i.l_i
+  // + c_i) with a_i = R_i^T n_base and c_i = n_base.o_i per carrying body (3 products per
+  // carrier instead of a rotation).
+  static constexpr int kMaxSlabBodies = 64;
+  bool slab_ = false;
+  Vec3 slab_n_ = Vec3::UnitZ();           // unit, frame S
+  double slab_lo_ = 0.0, slab_hi_ = 0.0;  // m
+  std::vector<int> slab_bodies_;          // the carrying bodies, one slot each
+  struct SlabCarrier {
+    Vec3 local = Vec3::Zero();  // m, the node in the body's frame
+    double weight = 0.0;        // 1
+    int slot = 0;               // index into slab_bodies_
+  };
+  std::vector<SlabCarrier> slab_carriers_;  // node idx's are [slab_first_[idx], ..[idx + 1])
+  std::vector<int> slab_first_;
   // The broad phase per body: the pair's nodes grouped by the body that carries them most, with
   // a sphere around them on that body; a group whose sphere misses the box is skipped whole.
   struct Group {

@@ -106,6 +106,14 @@ class Curve {
   std::vector<double> d_;  // rad or m, knots (d_[0] = 0)
   std::vector<double> g_;  // N m or N, values at the knots (g_[0] = 0)
   std::vector<double> m_;  // N m/rad or N/m, PCHIP slopes at the knots
+  // Segment k's cubic in t = (d - d_k) / h_k, h_k = d_{k+1} - d_k, as value() evaluates it:
+  // g = c0 + t (c1 + t (c2 + t c3)) with c0 = g_k, c1 = h_k m_k,
+  // c2 = 3 (g_{k+1} - g_k) - h_k (2 m_k + m_{k+1}), c3 = 2 (g_k - g_{k+1}) + h_k (m_k + m_{k+1})
+  // (the Hermite form collected in powers of t).
+  struct Segment {
+    double d0, inv_h, c0, c1, c2, c3;  // rad or m, 1/(rad or m), N m or N (all four)
+  };
+  std::vector<Segment> seg_;
 };
 
 /// The range-of-motion stop of one side (see the header comment for the formula).

@@ -96,7 +96,7 @@
 
 namespace hbm::forces {
 
-/// The rotation vector (log map, rad) of a unit quaternion (w, x, y, z) (normalised here);
+/// The rotation vector (log map, rad) of a quaternion (w, x, y, z) of any positive norm;
 /// |phi| in [0, pi].
 Vec3 rotation_vector(const Quat& q);
 /// The inverse right Jacobian Jr^-1(phi) (see the header comment): phidot = Jr^-1 omega_body.
