@@ -22,8 +22,8 @@
 //          is O(1), where the hull's would cost a pass over its vertices per GJK iteration
 //          (measured: the whole mid phase on the hulls cost more than the articulated-body
 //          dynamics, build/bin/hbm_bench_contact);
-//   narrow per node of A that falls in B's box (in B's frame), the face-plane test above,
-//          stopped at the first face the node lies outside of.
+//   narrow per node of A in B's grown box and not in a cell (ConvexHull::cells) outside by more
+//          than the margin: the face-plane test over its cell's candidate planes (exact).
 // Adjacent segments (parent and child in the kinematic tree) are refused as a pair: their
 // surfaces overlap at the joint by construction.
 //
