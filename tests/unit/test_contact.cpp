@@ -122,6 +122,20 @@ std::shared_ptr<const Surface> ground() {
   return std::make_shared<Plane>(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), 1.0, 1.0, 0.01);
 }
 
+// A free cube "a" (2 kg, half side 0.1 m) and a cube "b" (1 kg) on it by a spherical joint 0.2 m
+// above its centre: nodes carried by two bodies that move apart.
+ModelBuilder two_cubes() {
+  ModelBuilder mb;
+  const BodySpec a = cube_spec("a", 2.0, 0.1);
+  mb.add_body(a);
+  BodySpec bs = cube_spec("b", 1.0, 0.05);
+  bs.parent = a.name;
+  bs.joint = JointType::Spherical;
+  bs.placement = Transform::translation(Vec3(0.0, 0.0, 0.2));
+  mb.add_body(bs);
+  return mb;
+}
+
 // Runs `sys` with `contact` from y0 to t_end in communication steps dt, updating the history
 // after each; calls observe(t, y) after each step.
 template <typename Observe>
@@ -655,13 +669,7 @@ TEST(ContactForces, TheSlabPrefilterSkipsOnlyNodesOutOfContact) {
    private:
     std::shared_ptr<const Surface> s_;
   };
-  ModelBuilder mb;
-  mb.add_body(cube_spec("a", 2.0, 0.1));
-  BodySpec bs = cube_spec("b", 1.0, 0.05);
-  bs.parent = "a";
-  bs.joint = JointType::Spherical;
-  bs.placement = Transform::translation(Vec3(0.0, 0.0, 0.2));
-  mb.add_body(bs);
+  ModelBuilder mb = two_cubes();
   mb.add_body(cube_spec("plate", 5.0, 0.05));
   const Model model = mb.build();
   std::mt19937 rng(9);
@@ -878,13 +886,7 @@ TEST(ContactLawIo, ValidateNamesTheField) {
 // own carrier lists bit for bit, also for nodes carried by several bodies.
 
 TEST(NodeSetTest, PackedCarriersGiveTheSameResultsBitForBit) {
-  ModelBuilder mb;
-  mb.add_body(cube_spec("a", 2.0, 0.1));
-  BodySpec bs = cube_spec("b", 1.0, 0.05);
-  bs.parent = "a";
-  bs.joint = JointType::Spherical;
-  bs.placement = Transform::translation(Vec3(0.0, 0.0, 0.2));
-  mb.add_body(bs);
+  ModelBuilder mb = two_cubes();
   const Model model = mb.build();
   Data d(model);
   std::mt19937 rng(3);
