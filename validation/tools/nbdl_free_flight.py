@@ -21,11 +21,12 @@ penalises a model driven by that pulse for the shift). The same is printed for t
 displacement against the pulse alone (T1 in free flight until its harness loads it at about 50
 ms: its channel must not lie ahead of a free body, x_chan <= x_free), and, with --model, for the
 model's head (head.cg.pos.x relative to the sled, J211) against its own prediction from
-head.cg.acc.x, which a consistent solution meets with d = 0.
+head.cg.acc.x|z turned into the sled's x, which a consistent solution meets with d = 0.
 
 Python 3, no packages.
 """
 import csv
+import math
 import os
 import sys
 
@@ -142,12 +143,18 @@ def main(argv):
         with open(model) as f:
             rows = list(csv.DictReader(f))
         mt = [1e3 * float(r["time"]) for r in rows]
-        # J211, x forward: head.cg.pos.x relative to the sled (m), head.cg.acc.x the CG's
-        # acceleration in the inertial frame along the sled's x (m/s^2, the accelerometer's
-        # reading), sled.acc.x the pulse as applied (m/s^2): x_rel'' = acc - sled.acc.
+        # J211, x forward: head.cg.pos.x relative to the sled (m); head.cg.acc.x|z the head
+        # accelerometer's specific force in the head's axes (m/s^2), turned into the sled's x
+        # by the head's pitch a = head.angle.y as `hbm validate` does (gravity has no x
+        # component in level sled axes, so this is the inertial acceleration along x); sled.acc.x
+        # the pulse as applied (m/s^2): x_rel'' = a_x - sled.acc.x.
         x0 = float(rows[0]["head.cg.pos.x"])
         mchan = [1e3 * (float(r["head.cg.pos.x"]) - x0) for r in rows]
-        macc = [float(r["head.cg.acc.x"]) - float(r["sled.acc.x"]) for r in rows]
+        macc = []
+        for r in rows:
+            a = float(r["head.angle.y"])
+            ax = math.cos(a) * float(r["head.cg.acc.x"]) - math.sin(a) * float(r["head.cg.acc.z"])
+            macc.append(ax - float(r["sled.acc.x"]))
         mpred = double_integral(mt, macc)
         d, rms = best_shift(mt, mchan, mpred, until)
         print(f"model: head x {', '.join(f'{interp(mt, mchan, t):.1f}' for t in times)} mm at "
