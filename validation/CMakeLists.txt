@@ -192,13 +192,14 @@ if(Python3_Interpreter_FOUND)
     PASS_REGULAR_EXPRESSION "range \\(mm\\): pid_1635 .* mean .*; model -?[0-9]+ to [0-9]+")
   # The head displacement channel against the head accelerometer (issue 22): the volunteers'
   # shift is reported; the model's own head x displacement must meet its own acceleration
-  # within half a millisecond (a consistent solution and a correct reading of the channels).
+  # better than the tool's resolution, 0.5 ms (a consistent solution and a correct reading of the
+  # channels: the head accelerometer read unrotated gives -0.5 ms).
   add_test(NAME nbdl_free_flight_check
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/nbdl_free_flight.py
             --model ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl/channels.csv)
   set_tests_properties(nbdl_free_flight_check PROPERTIES LABELS "cli;loadcase"
     FIXTURES_REQUIRED nbdl_default_out
-    PASS_REGULAR_EXPRESSION "lags its accelerometer's prediction by [0-9.]+ to [0-9.]+ ms.*own acceleration [+-]0\\.[05] ms")
+    PASS_REGULAR_EXPRESSION "lags its accelerometer's prediction by [0-9.]+ to [0-9.]+ ms.*own acceleration [+-]0\\.0 ms")
 endif()
 # The NBDL harness computed by the master on the force ports ("belts": "none" and a belts
 # coupling, 0.1 ms communication step): runs to the end with every output finite
