@@ -497,18 +497,21 @@ TEST(InternalContactHuman, ChinOnChest) {
   EXPECT_EQ(s0.nodes_active, 0);
   for (const Force& f : data.f_ext) EXPECT_EQ(f.lin.norm() + f.ang.norm(), 0.0);
 
-  // Broad phase: exactly the pairs whose bounding spheres (A's grown by the 10 mm sweep margin)
+  // Broad phase: exactly the pairs whose bounding spheres (A's grown by the pair's sweep margin)
   // overlap are counted, and not all pairs are (e.g. the hands and the far thigh); the mid phase
   // only counts pairs the broad phase passed.
   int overlap = 0;
-  for (const InternalPair& p : ic.pairs()) {
+  for (size_t i = 0; i < ic.pairs().size(); ++i) {
+    const InternalPair& p = ic.pairs()[i];
     const ConvexHull& ha = ic.hulls()[static_cast<size_t>(p.body_a)];
     const ConvexHull& hb = ic.hulls()[static_cast<size_t>(p.body_b)];
     auto centre = [&](const ConvexHull& hh) {
       const auto b = static_cast<size_t>(hh.body);
       return Vec3(data.R_base[b] * hh.centre + data.p_base[b]);
     };
-    overlap += (centre(ha) - centre(hb)).norm() <= ha.radius + 0.01 + hb.radius ? 1 : 0;
+    overlap += (centre(ha) - centre(hb)).norm() <= ha.radius + ic.sweep_margin(data, i) + hb.radius
+                   ? 1
+                   : 0;
   }
   EXPECT_EQ(overlap, s0.pairs_broad);
   EXPECT_LT(s0.pairs_broad, static_cast<int>(ic.pairs().size()));
@@ -542,6 +545,61 @@ TEST(InternalContactHuman, ChinOnChest) {
   const Force net = net_external(data);
   EXPECT_LT(net.lin.norm(), 1e-9 * (1.0 + F_head.norm()));
   EXPECT_LT(net.ang.norm(), 1e-9 * (1.0 + F_head.norm()));
+}
+
+// The sweep margin bounds how far every node of a pair has drifted off its A-fixed position, in
+// any configuration, so the phases skip no node in contact: the active nodes are those of a test
+// of every node against B's hull's planes. Random configurations of three sizes (the joints
+// turned by up to 0.05, 0.3 and 0.8 rad, the spine's translations by up to 0.05, 0.3, 0.8 of a
+// metre per unit, dt = 1).
+TEST(InternalContactHuman, TheSweepMarginBoundsEveryNodesDriftAndNoContactIsSkipped) {
+  const Human& h = human();
+  const Model& m = h.hb.model;
+  const Eigen::VectorXd q0 = m.neutral_configuration();
+  const ContactLaw law = linear_law(1e6);
+  const InternalContact ic(m, h.nodes, default_internal_pairs(m), law, q0);
+  Data data(m);
+  const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(m.nv);
+  forward_kinematics(m, data, q0, v0);
+  for (size_t i = 0; i < ic.pairs().size(); ++i) EXPECT_LT(ic.sweep_margin(data, i), 1e-6);
+
+  std::mt19937 rng(20261225);
+  double largest_drift = 0.0;  // m, over all pairs and configurations
+  int active = 0;
+  for (const double scale : {0.05, 0.3, 0.8}) {
+    std::uniform_real_distribution<double> u(-scale, scale);
+    for (int trial = 0; trial < 40; ++trial) {
+      Eigen::VectorXd dv(m.nv);
+      for (Eigen::Index j = 0; j < dv.size(); ++j) dv[j] = u(rng);
+      const Eigen::VectorXd q = integrate_configuration(m, q0, dv, 1.0);
+      forward_kinematics(m, data, q, v0);
+      int brute = 0;
+      for (size_t i = 0; i < ic.pairs().size(); ++i) {
+        const InternalPair& p = ic.pairs()[i];
+        const double margin = ic.sweep_margin(data, i);
+        const auto a = static_cast<size_t>(p.body_a), b = static_cast<size_t>(p.body_b);
+        const ConvexHull& hb = ic.hulls()[b];
+        for (size_t j = 0; j < p.nodes.size(); ++j) {
+          const Vec3 x = h.nodes.position(data, p.nodes[j]);
+          const double drift = (x - (data.R_base[a] * p.local_a[j] + data.p_base[a])).norm();
+          largest_drift = std::max(largest_drift, drift);
+          ASSERT_LE(drift, margin) << p.name << " node " << p.nodes[j] << " scale " << scale;
+          const Vec3 xb = data.R_base[b].transpose() * (x - data.p_base[b]);
+          double smax = -std::numeric_limits<double>::infinity();
+          for (const Eigen::Vector4d& pl : hb.planes)
+            smax = std::max(smax, pl.head<3>().dot(xb) + pl[3]);
+          if (smax < 0.0 && -smax <= law.max_depth) ++brute;
+        }
+      }
+      for (Force& f : data.f_ext) f = Force::Zero();
+      const InternalStats s = ic.apply(data, ic.initial_state());
+      EXPECT_EQ(s.nodes_active, brute) << "scale " << scale << " trial " << trial;
+      active += brute;
+    }
+  }
+  EXPECT_GT(active, 0);  // the configurations bring nodes into contact
+  // The drift the old fixed 10 mm margin assumed away is exceeded.
+  EXPECT_GT(largest_drift, 0.01);
 }
 
 }  // namespace

@@ -21,10 +21,9 @@ namespace {
 // m: nodes of A within this distance outside B's hull (or inside it) in the reference posture are
 // left out of the pair (they would touch at once).
 constexpr double kExcludeMargin = 2e-3;
-// m: A's hull is swept by a sphere of this radius in the broad and mid phases. A node carried by
-// several bodies is a blend of their motions, so once the joints bend it leaves A's rigid hull a
-// little; the margin keeps the phases conservative (they only skip work, never contacts).
-constexpr double kSweepMargin = 0.01;
+// m: added to the sweep margin's bound (InternalPair::Carrier), covering the rounding of the
+// positions it bounds the distance of.
+constexpr double kMarginSlack = 1e-9;
 // libccd's GJK iterations (it converges in a few dozen on hulls of a few hundred vertices).
 constexpr unsigned long kGjkIterations = 500;
 
@@ -214,6 +213,66 @@ bool inside_depth(const ConvexHull& h, const Vec3& x, double& depth, int& face) 
   return true;
 }
 
+// The sweep margins of a pair at the state of data (InternalPair::Carrier): A's hull is swept by
+// a sphere of the largest node's bound in the broad and mid phases, and each node's A-fixed
+// position is tested against B's box grown by its own. A node carried by several bodies is a
+// blend of their motions, so once the joints bend it drifts off A's rigid hull; the bounds keep
+// the phases conservative (they only skip work, never contacts).
+constexpr size_t kMaxCarriers = 64;
+struct Drift {
+  size_t n = 0;
+  double chord[kMaxCarriers];  // per carrier: 2 sin(theta_H / 2)
+  double shift[kMaxCarriers];  // m, per carrier: |H c - c|
+  double loose = 0.0;          // m, sum over the carriers of chord reach + shift weight: bounds
+                               // every node's drift (a first test before the nodes' own bounds)
+};
+
+Drift drift_of(const InternalPair& pr, const Data& data) {
+  Drift d;
+  d.n = pr.carriers.size();
+  if (d.n == 0) return d;
+  const auto a = static_cast<size_t>(pr.body_a);
+  const Mat3& Ra = data.R_base[a];
+  const Vec3& oa = data.p_base[a];
+  d.loose = kMarginSlack;
+  for (size_t k = 0; k < d.n; ++k) {
+    const InternalPair::Carrier& c = pr.carriers[k];
+    const auto i = static_cast<size_t>(c.body);
+    const Mat3& Ri = data.R_base[i];
+    // H = G G0^-1 (A's frame), G = Ra^T Ri the body's rotation relative to A now, G0 = R0 at q0:
+    // trace(H) = sum_jk G_jk R0_jk, and 2 sin(theta/2) = sqrt(2 - 2 cos theta) = sqrt(3 -
+    // trace H).
+    double tr = 0.0;
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 3; ++l) tr += Ra.col(j).dot(Ri.col(l)) * c.R0(j, l);
+    d.chord[k] = std::sqrt(std::max(0.0, 3.0 - tr));
+    // H c - c in base coordinates: the body's c now, less A's c now.
+    d.shift[k] = (Ri * c.centre_local + data.p_base[i] - (Ra * c.centre + oa)).norm();
+    d.loose += d.chord[k] * c.reach + d.shift[k] * c.weight;
+  }
+  return d;
+}
+
+// m: node j's bound of its drift.
+double node_drift(const InternalPair& pr, const Drift& d, size_t j) {
+  double m = kMarginSlack;
+  const InternalPair::DriftTerm* it = pr.drift.data() + pr.drift_first[j];
+  const InternalPair::DriftTerm* const end = pr.drift.data() + pr.drift_first[j + 1];
+  for (; it != end; ++it) {
+    const auto c = static_cast<size_t>(it->carrier);
+    m += it->reach * d.chord[c] + it->weight * d.shift[c];
+  }
+  return m;
+}
+
+// m: the pair's sweep margin, the largest of its nodes' bounds (0 if no node drifts).
+double pair_margin(const InternalPair& pr, const Drift& d) {
+  if (d.n == 0) return 0.0;
+  double m = 0.0;
+  for (int j : pr.drift_front) m = std::max(m, node_drift(pr, d, static_cast<size_t>(j)));
+  return m;
+}
+
 // One node of a pair in contact with B's hull.
 struct NodeContact {
   int index = -1;              // position in the pair's node list
@@ -228,20 +287,22 @@ struct NodeContact {
 // inside B's hull (and not deeper than max_depth). Counts into `stats`.
 template <class F>
 void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
-                      const std::vector<ConvexHull>& hulls, const Data& data, double max_depth,
-                      InternalStats& stats, F&& f) {
+                      const std::vector<ConvexHull>& hulls, const Data& data, const Drift& drift,
+                      double max_depth, InternalStats& stats, F&& f) {
   const ConvexHull& ha = hulls[static_cast<size_t>(pr.body_a)];
   const ConvexHull& hb = hulls[static_cast<size_t>(pr.body_b)];
   const Posed pa = posed(ha, data);
   const Posed pb = posed(hb, data);
-  if (!spheres_overlap(pa, kSweepMargin, pb)) return;
+  if (!spheres_overlap(pa, drift.loose, pb)) return;
+  const double margin = pair_margin(pr, drift);
+  if (!spheres_overlap(pa, margin, pb)) return;
   ++stats.pairs_broad;
 
-  const BoxOverlap overlap = boxes_overlap(pa, kSweepMargin, pb);
+  const BoxOverlap overlap = boxes_overlap(pa, margin, pb);
   if (overlap == BoxOverlap::kApart) return;
   if (overlap == BoxOverlap::kOpen) {
     ++stats.pairs_gjk;
-    if (!boxes_meet_gjk(pa, kSweepMargin, pb)) return;
+    if (!boxes_meet_gjk(pa, margin, pb)) return;
   }
   ++stats.pairs_mid;
 
@@ -251,14 +312,15 @@ void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
   // A's frame into B's: y_B = M x_A + t.
   const Mat3 M = R.transpose() * pa.R;
   const Vec3 t = R.transpose() * (pa.o - o);
-  const Vec3 lo = hb.lo.array() - kSweepMargin, hi = hb.hi.array() + kSweepMargin;
+  const Vec3& lo = hb.lo;
+  const Vec3& hi = hb.hi;
   const bool packed = nodes.packed();
   const size_t n = pr.nodes.size();
   const double* lx = pr.local_soa.data();
   const double* ly = lx + n;
   const double* lz = ly + n;
   // The prefilter a chunk at a time: first whether each node's A-fixed position falls in B's
-  // grown box (no branches, vectorisable), then the nodes that do.
+  // box grown by the node's drift bound (no branches, vectorisable), then the nodes that do.
   constexpr size_t kChunk = 64;
   const double m00 = M(0, 0), m01 = M(0, 1), m02 = M(0, 2), m10 = M(1, 0), m11 = M(1, 1),
                m12 = M(1, 2), m20 = M(2, 0), m21 = M(2, 1), m22 = M(2, 2);
@@ -280,22 +342,22 @@ void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
       near[i] = std::max(std::max(std::max(lo0 - y0, y0 - hi0), std::max(lo1 - y1, y1 - hi1)),
                          std::max(lo2 - y2, y2 - hi2));
     }
-    // The nodes in the box, gathered without a branch per node (which half of them would
-    // mispredict).
+    // The nodes in the box grown by the pair's margin, gathered without a branch per node (which
+    // half of them would mispredict); then each against its own bound.
     unsigned char pass[kChunk];
     size_t count = 0;
     for (size_t i = 0; i < m; ++i) {
       pass[count] = static_cast<unsigned char>(i);
-      count += near[i] <= 0.0 ? 1 : 0;
+      count += near[i] <= margin ? 1 : 0;
     }
     for (size_t c = 0; c < count; ++c) {
       const size_t j = j0 + pass[c];
-      // The node's A-fixed position is within the sweep margin of the node (the prefilter's
-      // premise), so a node whose A-fixed position lies in a cell farther outside B's hull than
-      // the margin is outside too.
+      const double md = drift.n == 0 ? 0.0 : node_drift(pr, drift, j);  // m, the node's bound
+      if (near[pass[c]] > md) continue;
+      // The node's A-fixed position is within its drift bound of the node, so a node whose
+      // A-fixed position lies in a cell farther outside B's hull than that is outside too.
       const Vec3 y(ya[0][pass[c]], ya[1][pass[c]], ya[2][pass[c]]);
-      if (in_box(y, hb) && hb.cell_outside[static_cast<size_t>(hb.cell_of(y))] > kSweepMargin)
-        continue;
+      if (in_box(y, hb) && hb.cell_outside[static_cast<size_t>(hb.cell_of(y))] > md) continue;
       const int k = pr.nodes[j];
       Vec3 p;
       if (packed) {
@@ -704,6 +766,97 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
       p.local_a.push_back(data.R_base[a].transpose() *
                           (pos[static_cast<size_t>(k)] - data.p_base[a]));
     }
+    // The sweep margin's terms: each body other than A that carries some node of A's side.
+    const auto a = static_cast<size_t>(p.body_a);
+    const Mat3& Ra = data.R_base[a];
+    const Vec3& oa = data.p_base[a];
+    std::vector<int> side;  // A's side's nodes
+    for (int k = 0; k < nodes.size(); ++k)
+      if (in(groups_a[i], main[static_cast<size_t>(k)])) side.push_back(k);
+    std::vector<int> bodies;
+    for (int k : side)
+      for (int b : nodes.nodes[static_cast<size_t>(k)].body)
+        if (b != p.body_a && std::find(bodies.begin(), bodies.end(), b) == bodies.end())
+          bodies.push_back(b);
+    std::sort(bodies.begin(), bodies.end());
+    for (int b : bodies) {
+      InternalPair::Carrier c;
+      c.body = b;
+      const auto bi = static_cast<size_t>(b);
+      c.R0 = Ra.transpose() * data.R_base[bi];
+      const Vec3 t0 = Ra.transpose() * (data.p_base[bi] - oa);  // the body's origin, A's frame
+      // b_k and w_k of the nodes this body carries.
+      std::vector<std::pair<Vec3, double>> carried;
+      for (int k : side) {
+        const NodeSet::Node& nd = nodes.nodes[static_cast<size_t>(k)];
+        for (size_t j = 0; j < nd.body.size(); ++j)
+          if (nd.body[j] == b) carried.emplace_back(c.R0 * nd.local[j] + t0, nd.weight[j]);
+      }
+      // c: where the relative motion moves least. The joint between A and an adjacent body
+      // (a parent's joint is at A's origin, a child's at its own) moves only as the joint
+      // translates; for other bodies the mean of the b_k.
+      if (model.parent[bi] == p.body_a) {
+        c.centre = t0;
+      } else if (model.parent[a] == b) {
+        c.centre = Vec3::Zero();
+      } else {
+        for (const auto& bw : carried) c.centre += bw.first;
+        c.centre /= static_cast<double>(carried.size());
+      }
+      c.centre_local = c.R0.transpose() * (c.centre - t0);
+      for (const auto& [bk, wk] : carried) {
+        c.reach = std::max(c.reach, wk * (bk - c.centre).norm());
+        c.weight = std::max(c.weight, wk);
+      }
+      p.carriers.push_back(c);
+    }
+    if (p.carriers.size() > kMaxCarriers) {
+      throw std::invalid_argument("internal contact pair " + p.name +
+                                  ": its nodes are carried by " +
+                                  std::to_string(p.carriers.size()) + " bodies, at most " +
+                                  std::to_string(kMaxCarriers) + " are supported");
+    }
+    // Each node's terms.
+    p.drift_first.assign(1, 0);
+    for (int k : p.nodes) {
+      const NodeSet::Node& nd = nodes.nodes[static_cast<size_t>(k)];
+      for (size_t j = 0; j < nd.body.size(); ++j) {
+        if (nd.body[j] == p.body_a) continue;
+        const auto ci = static_cast<size_t>(
+            std::lower_bound(bodies.begin(), bodies.end(), nd.body[j]) - bodies.begin());
+        const InternalPair::Carrier& c = p.carriers[ci];
+        const Vec3 bk = c.R0 * (nd.local[j] - c.centre_local) + c.centre;
+        p.drift.push_back(
+            {static_cast<int>(ci), nd.weight[j] * (bk - c.centre).norm(), nd.weight[j]});
+      }
+      p.drift_first.push_back(static_cast<int>(p.drift.size()));
+    }
+    // The front: the bound is a sum of nonnegative coefficients times nonnegative motion
+    // measures, so a node whose coefficients another node's all reach or exceed is never the
+    // largest (of equal ones the first is kept).
+    const size_t nc = p.carriers.size(), nn = p.nodes.size();
+    std::vector<double> coef(nn * 2 * nc, 0.0);  // node j: (reach, weight) per carrier
+    for (size_t j = 0; j < nn; ++j) {
+      for (int t = p.drift_first[j]; t < p.drift_first[j + 1]; ++t) {
+        const InternalPair::DriftTerm& d = p.drift[static_cast<size_t>(t)];
+        coef[j * 2 * nc + 2 * static_cast<size_t>(d.carrier)] += d.reach;
+        coef[j * 2 * nc + 2 * static_cast<size_t>(d.carrier) + 1] += d.weight;
+      }
+    }
+    for (size_t j = 0; j < nn; ++j) {
+      bool dominated = false;
+      for (size_t l = 0; l < nn && !dominated; ++l) {
+        if (l == j) continue;
+        bool all_ge = true, equal = true;
+        for (size_t c = 0; c < 2 * nc && all_ge; ++c) {
+          const double x = coef[j * 2 * nc + c], y = coef[l * 2 * nc + c];
+          all_ge = y >= x;
+          equal = equal && y == x;
+        }
+        dominated = all_ge && (!equal || l < j);
+      }
+      if (!dominated) p.drift_front.push_back(static_cast<int>(j));
+    }
     const size_t n = p.local_a.size();
     p.local_soa.assign(3 * n, 0.0);
     for (size_t j = 0; j < n; ++j)
@@ -736,6 +889,14 @@ InternalState InternalContact::initial_state() const {
   return s;
 }
 
+double InternalContact::sweep_margin(const Data& data, size_t i) const {
+  if (i >= pairs_.size()) {
+    throw std::invalid_argument("internal contact: pair " + std::to_string(i) + " of " +
+                                std::to_string(pairs_.size()));
+  }
+  return pair_margin(pairs_[i], drift_of(pairs_[i], data));
+}
+
 InternalStats InternalContact::apply(Data& data, const InternalState& state) const {
   if (state.pairs.size() != pairs_.size()) {
     throw std::invalid_argument("internal contact: the state has " +
@@ -743,8 +904,14 @@ InternalStats InternalContact::apply(Data& data, const InternalState& state) con
                                 std::to_string(pairs_.size()));
   }
   InternalStats stats;
+  Drift drift;  // of the last pair's A: pairs with the same A have the same carriers
+  int drift_body = -1;
   for (size_t i = 0; i < pairs_.size(); ++i) {
     const InternalPair& pr = pairs_[i];
+    if (pr.body_a != drift_body) {
+      drift = drift_of(pr, data);
+      drift_body = pr.body_a;
+    }
     const std::vector<double>& hist = state.pairs[i].max_depth;
     if (hist.size() != pr.nodes.size()) {
       throw std::invalid_argument("internal contact pair " + pr.name + ": the history has " +
@@ -752,22 +919,23 @@ InternalStats InternalContact::apply(Data& data, const InternalState& state) con
                                   std::to_string(pr.nodes.size()));
     }
     const ContactLaw& law = laws_[static_cast<size_t>(pr.law)];
-    for_each_contact(*nodes_, pr, hulls_, data, law.max_depth, stats, [&](const NodeContact& c) {
-      const Vec3 v = nodes_->velocity(data, c.node) - point_velocity(data, pr.body_b, c.x);
-      const double vn = v.dot(c.normal);
-      const double sigma = law.normal_stress(c.depth, -vn, hist[static_cast<size_t>(c.index)]);
-      if (!(sigma > 0.0)) return;
-      const double fn = sigma * nodes_->nodes[static_cast<size_t>(c.node)].area;
-      Vec3 F = fn * c.normal;
-      if (law.friction > 0.0) {
-        const Vec3 vt = v - vn * c.normal;
-        F -= (law.friction * fn /
-              std::sqrt(vt.squaredNorm() + law.slip_velocity * law.slip_velocity)) *
-             vt;
-      }
-      nodes_->add_force(data, c.node, F);
-      add_point_force(data, pr.body_b, c.x, -F);
-    });
+    for_each_contact(
+        *nodes_, pr, hulls_, data, drift, law.max_depth, stats, [&](const NodeContact& c) {
+          const Vec3 v = nodes_->velocity(data, c.node) - point_velocity(data, pr.body_b, c.x);
+          const double vn = v.dot(c.normal);
+          const double sigma = law.normal_stress(c.depth, -vn, hist[static_cast<size_t>(c.index)]);
+          if (!(sigma > 0.0)) return;
+          const double fn = sigma * nodes_->nodes[static_cast<size_t>(c.node)].area;
+          Vec3 F = fn * c.normal;
+          if (law.friction > 0.0) {
+            const Vec3 vt = v - vn * c.normal;
+            F -= (law.friction * fn /
+                  std::sqrt(vt.squaredNorm() + law.slip_velocity * law.slip_velocity)) *
+                 vt;
+          }
+          nodes_->add_force(data, c.node, F);
+          add_point_force(data, pr.body_b, c.x, -F);
+        });
   }
   return stats;
 }
@@ -780,11 +948,17 @@ void InternalContact::update_history(const Data& data, InternalState& state) con
   }
   InternalStats stats;
   std::vector<double> depth;
+  Drift drift;
+  int drift_body = -1;
   for (size_t i = 0; i < pairs_.size(); ++i) {
+    if (pairs_[i].body_a != drift_body) {
+      drift = drift_of(pairs_[i], data);
+      drift_body = pairs_[i].body_a;
+    }
     std::vector<double>& hist = state.pairs[i].max_depth;
     hist.resize(pairs_[i].nodes.size());
     depth.assign(hist.size(), 0.0);
-    for_each_contact(*nodes_, pairs_[i], hulls_, data,
+    for_each_contact(*nodes_, pairs_[i], hulls_, data, drift,
                      laws_[static_cast<size_t>(pairs_[i].law)].max_depth, stats,
                      [&](const NodeContact& c) { depth[static_cast<size_t>(c.index)] = c.depth; });
     for (size_t j = 0; j < hist.size(); ++j)

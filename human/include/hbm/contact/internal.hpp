@@ -11,8 +11,9 @@
 // convex hull fills the hollows of the real surface, e.g. the armpit).
 //
 // PHASES (cost grows with the pairs that are close, not with all pairs):
-//   broad  bounding spheres of the hulls at the current state (A's grown by a 10 mm sweep
-//          margin: nodes carried by several bodies drift off A's rigid hull), tested per pair;
+//   broad  bounding spheres of the hulls at the current state (A's grown by the pair's sweep
+//          margin, InternalContact::sweep_margin: a bound of how far A's nodes, blends of
+//          several bodies' motions, have drifted off their A-fixed positions), tested per pair;
 //   mid    the hulls' boxes (each hull's axis-aligned box in its body frame, an oriented box in
 //          base coordinates, which contains the hull; A's swept by the margin): a pair whose
 //          boxes are apart is done. The separating-axis test on the two boxes settles most pairs
@@ -24,6 +25,8 @@
 //          dynamics, build/bin/hbm_bench_contact);
 //   narrow per node of A in B's grown box and not in a cell (ConvexHull::cells) outside by more
 //          than the margin: the face-plane test over its cell's candidate planes (exact).
+// The margin bounds every node's drift, so the phases skip only nodes out of contact: the result
+// is that of testing every node of A against B's hull.
 // Adjacent segments (parent and child in the kinematic tree) are refused as a pair: their
 // surfaces overlap at the joint by construction.
 //
@@ -102,10 +105,39 @@ struct InternalPair {
   std::vector<int> nodes;     // node ids (NodeSet) of A that take part
   std::vector<Vec3> local_a;  // m, those nodes in A's body frame at the reference configuration
                               // (a prefilter: a node whose A-fixed position lies outside B's box
-                              // grown by the sweep margin is not evaluated)
+                              // grown by its drift bound is not evaluated)
   std::vector<double> local_soa;  // m, local_a again as three runs x..., y..., z... (the
                                   // prefilter's loop, vectorisable)
   int law = 0;                    // index of its law in InternalContact::laws() (0: the default)
+  /// One body other than A that carries some of A's side's nodes. With H the change since q0 of
+  /// the body's placement relative to A (A's frame), b_k a node's position as this body carries
+  /// it at q0 (A's frame), w_k its weight and c a fixed point, the node drifts off its A-fixed
+  /// position by at most
+  ///   sum over its carriers of w_k |(H - I) b_k| <= w_k |b_k - c| 2 sin(theta_H / 2) + w_k |H c -
+  ///   c|
+  /// (the A-fixed position is the blend at q0, and A's own share does not drift).
+  /// The carriers are those of all nodes of A's side (the pair's and those left out), so pairs
+  /// with the same A have the same carriers, and one evaluation of their motion serves them all.
+  struct Carrier {
+    int body = -1;                     // body index, not body_a
+    Mat3 R0 = Mat3::Identity();        // rotation, the body's frame -> A's, at q0
+    Vec3 centre = Vec3::Zero();        // m, A's frame at q0: c, the joint with A for a parent or a
+                                       // child of A, the mean of the b_k otherwise
+    Vec3 centre_local = Vec3::Zero();  // m, the body's frame: c as the body carries it at q0
+    double reach = 0.0;                // m, max over A's side's nodes of w_k |b_k - c|
+    double weight = 0.0;               // 1, max over A's side's nodes of w_k
+  };
+  std::vector<Carrier> carriers;
+  /// A node's share of a carrier's bound (the terms above).
+  struct DriftTerm {
+    int carrier = 0;      // index into carriers
+    double reach = 0.0;   // m, w_k |b_k - c|
+    double weight = 0.0;  // 1, w_k
+  };
+  std::vector<DriftTerm> drift;  // node j's terms: drift[drift_first[j] .. drift_first[j + 1])
+  std::vector<int> drift_first;  // (nodes + 1) offsets
+  std::vector<int> drift_front;  // the nodes whose bound can be the pair's largest: no other
+                                 // node's terms are all at least as large (positions j)
 };
 
 /// Largest penetration per node of each pair (for the unloading curve).
@@ -145,6 +177,11 @@ class InternalContact {
   const std::vector<ContactLaw>& laws() const { return laws_; }    // [0]: the default law
   const std::vector<ConvexHull>& hulls() const { return hulls_; }  // per body (empty: none)
   InternalState initial_state() const;
+
+  /// m: the sweep margin of pair i at the state of `data` (after forward_kinematics), the largest
+  /// of its nodes' bounds of how far each lies from its A-fixed position (InternalPair::Carrier);
+  /// 0 for nodes carried by A alone.
+  double sweep_margin(const Data& data, size_t i) const;
 
   /// Adds the contact forces to data.f_ext. `data` after forward_kinematics with velocities.
   InternalStats apply(Data& data, const InternalState& state) const;
