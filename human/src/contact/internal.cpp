@@ -219,6 +219,8 @@ bool inside_depth(const ConvexHull& h, const Vec3& x, double& depth, int& face) 
 // blend of their motions, so once the joints bend it drifts off A's rigid hull; the bounds keep
 // the phases conservative (they only skip work, never contacts).
 constexpr size_t kMaxCarriers = 64;
+// The narrow phase's prefilter takes a pair's nodes this many at a time.
+constexpr size_t kPrefilterChunk = 64;
 struct Drift {
   size_t n = 0;
   double chord[kMaxCarriers];  // per carrier: 2 sin(theta_H / 2)
@@ -300,7 +302,9 @@ void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
 
   const BoxOverlap overlap = boxes_overlap(pa, margin, pb);
   if (overlap == BoxOverlap::kApart) return;
-  if (overlap == BoxOverlap::kOpen) {
+  // Left open by the separating axes, GJK decides, unless the pair has at most one prefilter
+  // chunk of nodes: their prefilter costs less than GJK (an arm's pair, tens of nodes).
+  if (overlap == BoxOverlap::kOpen && pr.nodes.size() > kPrefilterChunk) {
     ++stats.pairs_gjk;
     if (!boxes_meet_gjk(pa, margin, pb)) return;
   }
@@ -321,7 +325,7 @@ void for_each_contact(const NodeSet& nodes, const InternalPair& pr,
   const double* lz = ly + n;
   // The prefilter a chunk at a time: first whether each node's A-fixed position falls in B's
   // box grown by the node's drift bound (no branches, vectorisable), then the nodes that do.
-  constexpr size_t kChunk = 64;
+  constexpr size_t kChunk = kPrefilterChunk;
   const double m00 = M(0, 0), m01 = M(0, 1), m02 = M(0, 2), m10 = M(1, 0), m11 = M(1, 1),
                m12 = M(1, 2), m20 = M(2, 0), m21 = M(2, 1), m22 = M(2, 2);
   const double t0 = t[0], t1 = t[1], t2 = t[2];

@@ -149,7 +149,8 @@ struct InternalState {
 /// Per-evaluation counters, for the benchmark and the tests.
 struct InternalStats {
   int pairs_broad = 0;  // pairs whose boxes overlap
-  int pairs_mid = 0;    // pairs whose boxes intersect (A's swept by the margin)
+  int pairs_mid = 0;    // pairs whose boxes intersect (A's swept by the margin; a pair of at
+                        // most 64 nodes whose boxes the separating axes leave open counts too)
   int pairs_gjk = 0;    // of the pairs_broad, those the separating-axis test left to GJK
   int nodes_tested = 0;
   int nodes_active = 0;
