@@ -456,9 +456,11 @@ TEST(InternalContact, BadPairsThrowNamingThePair) {
 // The human model
 
 struct Human {
-  body::HumanBody hb = body::build_human({anthropometry::Sex::Male, 1.74, 75.7, 0.92 / 1.74});
+  body::HumanBody hb;
   NodeSet nodes;
-  Human() {
+  explicit Human(const anthropometry::BodySize& size = {anthropometry::Sex::Male, 1.74, 75.7,
+                                                        0.92 / 1.74})
+      : hb(body::build_human(size)) {
     for (size_t k = 0; k < hb.attachment.size(); ++k) {
       NodeSet::Node n;
       n.body = hb.attachment[k].body;
@@ -551,9 +553,11 @@ TEST(InternalContactHuman, ChinOnChest) {
 // any configuration, so the phases skip no node in contact: the active nodes are those of a test
 // of every node against B's hull's planes. Random configurations of three sizes (the joints
 // turned by up to 0.05, 0.3 and 0.8 rad, the spine's translations by up to 0.05, 0.3, 0.8 of a
-// metre per unit, dt = 1).
-TEST(InternalContactHuman, TheSweepMarginBoundsEveryNodesDriftAndNoContactIsSkipped) {
-  const Human& h = human();
+// metre per unit, dt = 1), for the three preset body sizes.
+class SweepMargin : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SweepMargin, BoundsEveryNodesDriftAndNoContactIsSkipped) {
+  const Human h(anthropometry::preset(GetParam()));
   const Model& m = h.hb.model;
   const Eigen::VectorXd q0 = m.neutral_configuration();
   const ContactLaw law = linear_law(1e6);
@@ -601,5 +605,7 @@ TEST(InternalContactHuman, TheSweepMarginBoundsEveryNodesDriftAndNoContactIsSkip
   // The drift the old fixed 10 mm margin assumed away is exceeded.
   EXPECT_GT(largest_drift, 0.01);
 }
+
+INSTANTIATE_TEST_SUITE_P(Presets, SweepMargin, ::testing::Values("5F", "50M", "95M"));
 
 }  // namespace
