@@ -200,6 +200,15 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(nbdl_free_flight_check PROPERTIES LABELS "cli;loadcase"
     FIXTURES_REQUIRED nbdl_default_out
     PASS_REGULAR_EXPRESSION "lags its accelerometer's prediction by [0-9.]+ to [0-9.]+ ms.*own acceleration [+-]0\\.0 ms")
+  # The momentum balance by region (impulse_balance.py) on the default run: the head's and the
+  # neck's momentum change equals the impulses of the load groups and the joints (their loads
+  # are smooth enough for the 1 ms record; the contacts' fast parts need a finer one).
+  add_test(NAME nbdl_impulse_balance_check
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/impulse_balance.py
+            ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl/channels.csv --regions head,neck --check 0.5)
+  set_tests_properties(nbdl_impulse_balance_check PROPERTIES LABELS "cli;loadcase"
+    FIXTURES_REQUIRED nbdl_default_out
+    PASS_REGULAR_EXPRESSION "head x.*momentum change.*joints.*neck z")
 endif()
 # The NBDL harness computed by the master on the force ports ("belts": "none" and a belts
 # coupling, 0.1 ms communication step): runs to the end with every output finite

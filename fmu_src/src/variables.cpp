@@ -142,6 +142,7 @@ BaseUnit base_unit(std::string_view u) {
   if (u == "rad/s2") return {0, 0, -2, 1};
   if (u == "N") return {1, 1, -2, 0};
   if (u == "N.m") return {1, 2, -2, 0};
+  if (u == "N.s") return {1, 1, -1, 0};
   if (u == "kg") return {1, 0, 0, 0};
   if (u == "s") return {0, 0, 1, 0};
   if (u == "m2/s2") return {0, 2, -2, 0};
@@ -720,6 +721,56 @@ Table build_table() {
             std::string(sim::resistance_region_name(static_cast<sim::ResistanceRegion>(r))) +
             "' (sum of its coordinates' generalized force x rate; part of "
             "energy.power.joint_resistance)");
+  }
+
+  // ---- Momentum balance by region (OccupantOutputs::momentum, OccupantEnergy::force): the
+  // impulse diagnostics, in the sagittal plane (J211 sled frame x forward, z down) ----
+  // The load groups with external wrenches (joint resistance and posture act only through the
+  // joints: OccupantEnergy::force).
+  constexpr std::array<int, 7> kForceGroups = {
+      static_cast<int>(sim::LoadGroup::Gravity),    static_cast<int>(sim::LoadGroup::Thorax),
+      static_cast<int>(sim::LoadGroup::Restraints), static_cast<int>(sim::LoadGroup::Ports),
+      static_cast<int>(sim::LoadGroup::Seat),       static_cast<int>(sim::LoadGroup::Belts),
+      static_cast<int>(sim::LoadGroup::BodyContact)};
+  constexpr int kRegions = sim::kBodyRegionCount;
+  for (int r = 0; r < kRegions - 1; ++r) {  // not "other" (the impactor)
+    const std::string name(sim::body_region_name(static_cast<sim::BodyRegion>(r)));
+    for (const int comp : {0, 2}) {
+      const std::string axis = comp == 0 ? "x" : "z";
+      b.output(
+          "momentum." + name + "." + axis, r, comp, "N.s", Dependency::Rate,
+          [](const O& o, int ch, int c) { return o.momentum[static_cast<size_t>(ch)][c]; },
+          "Linear momentum of the " + name + " relative to the sled, J211 sled " + axis +
+              " (sum of its bodies' mass x centre of mass velocity)");
+      for (const int g : kForceGroups) {
+        b.energy_output(
+            std::string("force.") + kGroupIds[g] + "." + name + "." + axis, g * kRegions + r, comp,
+            "N",
+            g == static_cast<int>(sim::LoadGroup::Gravity) ? Dependency::Load : Dependency::Contact,
+            [](const O& o, int ch, int c) {
+              return o.energy
+                  .force[static_cast<size_t>(ch / kRegions)][static_cast<size_t>(ch % kRegions)][c];
+            },
+            "Net force of the load group '" +
+                std::string(sim::load_group_name(static_cast<sim::LoadGroup>(g))) + "' on the " +
+                name + ", J211 sled " + axis +
+                " (its external loads on the region's bodies; gravity includes the sled's "
+                "inertial load). With force.joints." +
+                name + "." + axis + " the forces sum to the rate of momentum." + name + "." + axis);
+      }
+      b.energy_output(
+          "force.joints." + name + "." + axis, r, comp, "N", Dependency::Load,
+          [](const O& o, int ch, int c) {
+            double f = o.momentum_rate[static_cast<size_t>(ch)][c];
+            for (const auto& group : o.energy.force) f -= group[static_cast<size_t>(ch)][c];
+            return f;
+          },
+          "Net force the joints on the boundary of the " + name + " transmit to it, J211 sled " +
+              axis +
+              " (the rate of its momentum less the load groups' forces on it: the constraint "
+              "forces and the joint-space loads, joint resistance and posture, of the joints "
+              "that connect it to the other regions)");
+    }
   }
 
   // ---- Running injury criteria (hbm/injury/running.hpp) ----

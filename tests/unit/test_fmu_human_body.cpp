@@ -71,8 +71,12 @@ TEST(FmuHumanBody, ModelDescriptionFromTheTable) {
   // (seat, head restraint, belts, impactor), 7 of the flexible thorax (chest deflections, rate,
   // VC), 4 of the posture (torso angle, posture maintenance, its settling time and method), 12
   // femur section loads (force and moment x, y, z, left and right), 7 running injury criteria,
-  // 2 of the seated start's reuse and store, 1 animation file.
-  EXPECT_EQ(md.variables.size(), 354u);
+  // 2 of the seated start's reuse and store, 1 animation file; 90 of the momentum balance by
+  // region (5 regions x 2 axes x (momentum, 7 load groups, the joints)).
+  EXPECT_EQ(md.variables.size(), 444u);
+  EXPECT_EQ(md.variable("momentum.torso.x").unit, "N.s");
+  EXPECT_EQ(md.variable("force.belts.torso.z").unit, "N");
+  EXPECT_EQ(md.variable("force.joints.legs.x").causality, hbm::master::Causality::Output);
   EXPECT_EQ(md.variable("animation.file").type, hbm::master::VariableType::String);
   EXPECT_EQ(md.variable("animation.file").start, "");
   const auto& cs = fmu().co_simulation();

@@ -523,3 +523,62 @@ TEST(Occupant, EnergyPowersSumToTheRateOfTheKineticEnergy) {
   sim.set_port_force("sternum", Vec3::Zero());
   EXPECT_EQ(sim.energy().power[static_cast<size_t>(LoadGroup::Ports)], 0.0);
 }
+
+// The momentum balance by region (the impulse diagnostics): the regions' momentum rates are the
+// derivative of their momentum; over the whole body the joints' forces cancel (the pelvis's joint
+// to the sled is free), so the load groups' forces on the regions sum to the whole body's rate;
+// gravity's is -m_r a0 of each region, the ports' the force applied; the joint-space groups have
+// none.
+TEST(Occupant, RegionForcesBalanceTheRegionsMomentum) {
+  OccupantConfig cfg;
+  cfg.integrator.method = Method::ArkodeErk;
+  cfg.integrator.rtol = 1e-9;
+  cfg.integrator.atol = 1e-11;
+  const auto om = std::make_shared<const OccupantModel>(cfg);
+  ASSERT_EQ(om->model().joint_type[0], JointType::Free);
+  OccupantSimulation sim(om);
+  const Vec3 push(400.0, 0.0, -150.0);  // N, J211 sled frame
+  sim.set_port_force("sternum", push);
+  const Vec3 sled(-60.0, 20.0, 0.0);  // m/s^2, J211 sled frame
+  sim.set_sled_acceleration(sled, Vec3::Zero());
+  for (int k = 1; k <= 5; ++k) sim.advance_to(k * 1e-3);
+  const double h = 2e-5;  // s
+  const OccupantOutputs o0 = sim.outputs();
+  sim.advance_to(0.005 + h);
+  const OccupantOutputs o1 = sim.outputs();
+  sim.advance_to(0.005 + 2 * h);
+  const OccupantOutputs o2 = sim.outputs();
+  const Model& m = om->model();
+  double total_mass = 0.0;
+  for (const Inertia& in : m.inertia) total_mass += in.m;
+  const double head_mass = m.inertia[static_cast<size_t>(m.body_index("head"))].m;
+  // |g - a_sled| (m/s^2): the base acceleration's magnitude.
+  const double a0 = std::hypot(sled.x(), sled.y(), cfg.gravity - sled.z());
+  const OccupantEnergy& e = o1.energy;
+  ASSERT_TRUE(o1.has_energy);
+  Vec3 rate = Vec3::Zero(), forces = Vec3::Zero(), gravity = Vec3::Zero(), ports = Vec3::Zero();
+  double scale = 0.0;
+  for (int r = 0; r < kBodyRegionCount; ++r) {
+    const auto k = static_cast<size_t>(r);
+    // The rate is the momentum's derivative (central difference over 2 h).
+    const Vec3 dP = (o2.momentum[k] - o0.momentum[k]) / (2.0 * h);
+    EXPECT_LT((dP - o1.momentum_rate[k]).norm(), 1e-4 * (1.0 + o1.momentum_rate[k].norm()))
+        << body_region_name(static_cast<BodyRegion>(r)) << ": " << dP.transpose() << " against "
+        << o1.momentum_rate[k].transpose();
+    rate += o1.momentum_rate[k];
+    for (int g = 0; g < kLoadGroupCount; ++g) forces += e.force[static_cast<size_t>(g)][k];
+    gravity += e.force[static_cast<size_t>(LoadGroup::Gravity)][k];
+    ports += e.force[static_cast<size_t>(LoadGroup::Ports)][k];
+    for (LoadGroup g : {LoadGroup::JointResistance, LoadGroup::Posture})
+      EXPECT_EQ(e.force[static_cast<size_t>(g)][k], Vec3::Zero());
+    scale = std::max(scale, o1.momentum_rate[k].norm());
+  }
+  ASSERT_GT(scale, 10.0);  // N: a real acceleration to balance
+  EXPECT_LT((rate - forces).norm(), 1e-6 * scale)
+      << rate.transpose() << " / " << forces.transpose();
+  // Gravity and the sled's inertial load: -M a0 on the whole body, -m_head a0 on the head.
+  EXPECT_NEAR(gravity.norm(), total_mass * a0, 1e-9 * total_mass * a0);
+  EXPECT_NEAR(e.force[static_cast<size_t>(LoadGroup::Gravity)][0].norm(), head_mass * a0,
+              1e-9 * head_mass * a0);
+  EXPECT_LT((ports - push).norm(), 1e-9 * push.norm()) << ports.transpose();
+}

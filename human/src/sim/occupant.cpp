@@ -2169,6 +2169,13 @@ OccupantEnergy OccupantSimulation::energy() const {
     double P = tau.dot(v);
     for (int b = 0; b < m.nbodies; ++b)
       P += dot(vb[static_cast<size_t>(b)], d.f_ext[static_cast<size_t>(b)]);
+    // The group's net force on each region (OccupantEnergy::force).
+    for (int b = 0; b < m.nbodies; ++b) {
+      const auto k = static_cast<size_t>(b);
+      Vec3 F = d.R_base[k] * d.f_ext[k].lin;
+      if (a0 != Vec3::Zero()) F -= m.inertia[k].m * a0;
+      e.force[static_cast<size_t>(g)][static_cast<size_t>(body_region(m, b))] += model_to_sled(F);
+    }
     if (a0 != Vec3::Zero()) {
       clear_external_forces(d);  // the group's own wrenches are in P already
       P -= rnea(m, d, q, zero, zero, a0).dot(v);
@@ -2181,6 +2188,9 @@ OccupantEnergy OccupantSimulation::energy() const {
   }
   for (double p : e.power)
     if (!std::isfinite(p)) throw OccupantError("energy: non-finite power");
+  for (const auto& group : e.force)
+    for (const Vec3& f : group)
+      if (!f.allFinite()) throw OccupantError("energy: non-finite force of a load group");
   return e;
 }
 
@@ -2231,6 +2241,20 @@ OccupantOutputs OccupantSimulation::outputs(bool with_energy) const {
   o.pelvis_acceleration = specific_force(pv, om.h_point());
   o.head_angular_velocity = om.local_frame(h) * d.v[static_cast<size_t>(h)].ang;
   o.head_angular_acceleration = om.local_frame(h) * d.a[static_cast<size_t>(h)].ang;
+  // The regions' momentum and its rate (OccupantOutputs::momentum).
+  for (int b = 0; b < m.nbodies; ++b) {
+    const auto k = static_cast<size_t>(b);
+    const double mb = m.inertia[k].m;
+    if (mb <= 0.0) continue;
+    const Vec3 c = m.inertia[k].com();
+    const auto r = static_cast<size_t>(body_region(m, b));
+    o.momentum[r] += model_to_sled(mb * point_velocity(d, b, c));
+    o.momentum_rate[r] += model_to_sled(mb * point_acceleration(d, b, c, a0));
+  }
+  for (size_t r = 0; r < o.momentum.size(); ++r) {
+    check(o.momentum[r], "region momentum");
+    check(o.momentum_rate[r], "region momentum rate");
+  }
   o.upper_neck = load_cell(om, d, h);
   o.lower_neck = load_cell(om, d, om.c7());
   o.lumbar = load_cell(om, d, om.l5());

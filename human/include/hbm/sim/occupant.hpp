@@ -333,12 +333,31 @@ inline constexpr int kBodyRegionCount = 6;
 /// "head", "neck", "torso", "arms", "legs", "other" (BodyRegion order).
 std::string_view body_region_name(BodyRegion r);
 
+/// Zero vectors, one per body region (Eigen's vectors are not zeroed by default construction).
+inline std::array<Vec3, kBodyRegionCount> zero_regions() {
+  std::array<Vec3, kBodyRegionCount> zero;
+  zero.fill(Vec3::Zero());
+  return zero;
+}
+
 struct OccupantEnergy {
   double time = 0.0;                                      // s
   double kinetic = 0.0;                                   // J, kinetic energy relative to the sled
   std::array<double, kBodyRegionCount> kinetic_region{};  // J, of each body region
   std::array<double, kLoadGroupCount> power{};            // W, P_g in LoadGroup order
   std::array<double, kResistanceRegionCount> resistance_power{};  // W, joint resistance by region
+  /// N, J211 sled frame: the net force of each load group (LoadGroup order) on each body region
+  /// (BodyRegion order): the sum of the linear parts of the group's external wrenches on the
+  /// region's bodies, and for the gravity group the weight and the sled's inertial load, -m a0.
+  /// With the force through the joints on the region's boundary (OccupantOutputs::momentum_rate
+  /// less the sum of these), they make the region's linear momentum balance, Newton's second
+  /// law: dP_r/dt = sum_g force[g][r] + joints_r. The joint-space loads (joint resistance,
+  /// posture) have no external wrench: they act on a region through its boundary's joints.
+  std::array<std::array<Vec3, kBodyRegionCount>, kLoadGroupCount> force = [] {
+    std::array<std::array<Vec3, kBodyRegionCount>, kLoadGroupCount> zero;
+    zero.fill(zero_regions());
+    return zero;
+  }();
 };
 
 /// One eigenmode of the occupant linearised at a state (OccupantSimulation::modes).
@@ -581,8 +600,14 @@ struct OccupantOutputs {
   std::array<double, 4> chest_deflection_4{};  // m, upper_left, upper_right, lower_left,
                                                // lower_right (THOR-50M sensor positions)
   double chest_deflection_rate = 0.0;          // m/s, dD/dt of the mid-sternum
-  double chest_vc = 0.0;    // m/s, viscous criterion 1.3 (dD/dt) (D / 0.229 m), the 50th male's
-                            // chest depth (RATING-AND-INJURY.md; Lau & Viano 1986), instantaneous
+  double chest_vc = 0.0;  // m/s, viscous criterion 1.3 (dD/dt) (D / 0.229 m), the 50th male's
+                          // chest depth (RATING-AND-INJURY.md; Lau & Viano 1986), instantaneous
+  // The linear momentum of each body region relative to the sled (BodyRegion order) and its
+  // rate: P_r = sum over the region's bodies of m v_c, dP_r/dt = sum of m a_c (v_c, a_c the body's
+  // centre of mass's velocity and acceleration relative to the sled). The balance by load group
+  // is OccupantEnergy::force.
+  std::array<Vec3, kBodyRegionCount> momentum = zero_regions();       // N s, J211 sled frame
+  std::array<Vec3, kBodyRegionCount> momentum_rate = zero_regions();  // N, J211 sled frame
   OccupantEnergy energy;    // the kinetic energy and the load groups' powers (energy()), when
   bool has_energy = false;  // it was computed: outputs(true) (9 extra load evaluations)
   // The 25 spine joints (body::spine_joints() order, L5S1 .. C0C1): the upper vertebra's motion
