@@ -608,4 +608,46 @@ TEST_P(SweepMargin, BoundsEveryNodesDriftAndNoContactIsSkipped) {
 
 INSTANTIATE_TEST_SUITE_P(Presets, SweepMargin, ::testing::Values("5F", "50M", "95M"));
 
+// The seat contacts' broad phase (SkinContact's groups by main body) skips only nodes out of
+// contact in any posture: small planes put at random skin nodes in random configurations of the
+// human body find exactly the nodes a query of every node finds. (With the groups' former fixed
+// 50 mm margin, 3 of these 120 configurations lost a node: the blend of several bodies moved it
+// further off its main body.)
+TEST(SkinContactHuman, GroupSpheresHoldEveryNodeInAnyPosture) {
+  const Human h(anthropometry::preset("50M"));
+  const Model& m = h.hb.model;
+  NodeSet nodes = h.nodes;
+  nodes.pack();
+  const Eigen::VectorXd q0 = m.neutral_configuration();
+  const ContactLaw law = linear_law(1e6);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int total = 0;
+  Data d(m);
+  const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(m.nv);
+  for (const double scale : {0.3, 0.8}) {
+    for (int trial = 0; trial < 60; ++trial) {
+      Eigen::VectorXd dv(m.nv);
+      for (Eigen::Index j = 0; j < dv.size(); ++j) dv[j] = scale * u(rng);
+      const Eigen::VectorXd q = integrate_configuration(m, q0, dv, 1.0);
+      forward_kinematics(m, d, q, v0);
+      const int k = static_cast<int>((u(rng) + 1.0) * 0.5 * (nodes.size() - 1));
+      const Vec3 p = nodes.position(d, k);
+      const Vec3 n = Vec3(u(rng), u(rng), u(rng)).normalized();
+      const Vec3 a = n.unitOrthogonal(), b = n.cross(a);
+      const auto plane = std::make_shared<Plane>(Vec3(p - 0.01 * n), a, b, 0.03, 0.03, 0.01);
+      const SkinContact sc("plate", nodes, {}, plane, -1, law);
+      clear_external_forces(d);
+      const ContactResult r = sc.apply(d, sc.initial_history());
+      int brute = 0;
+      SurfacePoint sp;
+      for (int j = 0; j < nodes.size(); ++j)
+        if (plane->query(nodes.position(d, j), law.max_depth, sp)) ++brute;
+      EXPECT_EQ(r.active, brute) << "scale " << scale << " trial " << trial;
+      total += brute;
+    }
+  }
+  EXPECT_GT(total, 500);  // nodes in contact to lose
+}
+
 }  // namespace

@@ -635,23 +635,38 @@ SkinContact::SkinContact(std::string name, const NodeSet& nodes, std::vector<int
     auto g = std::find_if(groups_.begin(), groups_.end(),
                           [&](const Group& gr) { return gr.body == node.body[m]; });
     if (g == groups_.end()) {
-      groups_.push_back(Group{node.body[m], Vec3::Zero(), 0.0, {}});
+      groups_.push_back(Group{node.body[m], Vec3::Zero(), 0.0, {}, {}});
       g = groups_.end() - 1;
     }
     g->idx.push_back(idx);
   }
-  constexpr double kGroupMargin = 0.05;  // m
   for (Group& g : groups_) {
-    auto local = [&](size_t idx) {
+    // Each carrier's copies of the group's nodes, in its frame (the main body's first).
+    std::vector<std::pair<int, std::vector<Vec3>>> copies{{g.body, {}}};
+    for (size_t idx : g.idx) {
       const NodeSet::Node& node = nodes.nodes[static_cast<size_t>(ids_[idx])];
-      for (size_t i = 0; i < node.body.size(); ++i)
-        if (node.body[i] == g.body) return node.local[i];
-      return Vec3(Vec3::Zero());
-    };
-    for (size_t idx : g.idx) g.centre += local(idx);
-    g.centre /= static_cast<double>(g.idx.size());
-    for (size_t idx : g.idx) g.radius = std::max(g.radius, (local(idx) - g.centre).norm());
-    g.radius += kGroupMargin;
+      for (size_t i = 0; i < node.body.size(); ++i) {
+        auto c = std::find_if(copies.begin(), copies.end(),
+                              [&](const auto& cp) { return cp.first == node.body[i]; });
+        if (c == copies.end()) {
+          copies.emplace_back(node.body[i], std::vector<Vec3>{});
+          c = copies.end() - 1;
+        }
+        c->second.push_back(node.local[i]);
+      }
+    }
+    for (const auto& [body, pts] : copies) {
+      Ball ball{body, Vec3::Zero(), 0.0};
+      for (const Vec3& x : pts) ball.centre += x;
+      ball.centre /= static_cast<double>(pts.size());
+      for (const Vec3& x : pts) ball.radius = std::max(ball.radius, (x - ball.centre).norm());
+      if (body == g.body) {
+        g.centre = ball.centre;
+        g.radius = ball.radius;
+      } else {
+        g.others.push_back(ball);
+      }
+    }
   }
 }
 
@@ -664,6 +679,21 @@ bool group_near(const Vec3& c_base, double radius, bool on_body, const Mat3& R, 
   return (c.array() >= lo.array() - radius).all() && (c.array() <= hi.array() + radius).all();
 }
 }  // namespace
+
+bool SkinContact::group_reaches(const Group& g, const Data& data, bool on_body, const Mat3& R,
+                                const Vec3& o) const {
+  const auto gb = static_cast<size_t>(g.body);
+  const Vec3 c = data.R_base[gb] * g.centre + data.p_base[gb];
+  if (group_near(c, g.radius, on_body, R, o, lo_, hi_)) return true;
+  if (g.others.empty()) return false;
+  constexpr double kRound = 1e-9;  // m, the rounding of the distances
+  double exact = g.radius;
+  for (const Ball& b : g.others) {
+    const auto i = static_cast<size_t>(b.body);
+    exact = std::max(exact, (data.R_base[i] * b.centre + data.p_base[i] - c).norm() + b.radius);
+  }
+  return group_near(c, exact + kRound, on_body, R, o, lo_, hi_);
+}
 
 ContactHistory SkinContact::initial_history() const {
   return ContactHistory{std::vector<double>(ids_.size(), 0.0)};
@@ -686,10 +716,7 @@ ContactResult SkinContact::apply(Data& data, const ContactHistory& history) cons
   const Vec3 slab_nb = on_body ? Vec3(R * slab_n_) : slab_n_;  // base coordinates
   const double slab_off = on_body ? slab_nb.dot(o) : 0.0;      // m
   for (const Group& g : groups_) {
-    const auto gb = static_cast<size_t>(g.body);
-    if (!group_near(data.R_base[gb] * g.centre + data.p_base[gb], g.radius, on_body, R, o, lo_,
-                    hi_))
-      continue;
+    if (!group_reaches(g, data, on_body, R, o)) continue;
     if (slab_ && !slab_ready) {
       for (size_t i = 0; i < slab_bodies_.size(); ++i) {
         const auto bi = static_cast<size_t>(slab_bodies_[i]);
@@ -746,9 +773,7 @@ void SkinContact::update_history(const Data& data, ContactHistory& history) cons
   const Vec3 o = on_body ? data.p_base[b] : Vec3::Zero();
   SurfacePoint sp;
   for (const Group& g : groups_) {
-    const auto gb = static_cast<size_t>(g.body);
-    const bool near =
-        group_near(data.R_base[gb] * g.centre + data.p_base[gb], g.radius, on_body, R, o, lo_, hi_);
+    const bool near = group_reaches(g, data, on_body, R, o);
     for (size_t idx : g.idx) {
       double& dm = history.max_depth[idx];
       if (!near) {

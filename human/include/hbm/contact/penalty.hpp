@@ -297,16 +297,32 @@ class SkinContact {
   };
   std::vector<SlabCarrier> slab_carriers_;  // node idx's are [slab_first_[idx], ..[idx + 1])
   std::vector<int> slab_first_;
-  // The broad phase per body: the pair's nodes grouped by the body that carries them most, with
-  // a sphere around them on that body; a group whose sphere misses the box is skipped whole.
+  // The broad phase per body: the pair's nodes grouped by the body that carries them most; a
+  // group whose sphere misses the box is skipped whole. A node is a blend sum_i w_i (R_i l_i +
+  // o_i) of its carriers' copies, and each copy lies in its carrier's ball (the ball around the
+  // group's copies in that carrier's frame), so the node lies in the convex hull of the balls,
+  // placed at the current state: in the sphere about the main body's ball centre that contains
+  // them all (exact in any posture: the blend moves a node off its main body's rigid motion when
+  // the joints bend).
+  struct Ball {
+    int body = -1;               // a carrier of the group's nodes
+    Vec3 centre = Vec3::Zero();  // m, its frame: the centre of the group's copies in it
+    double radius = 0.0;         // m, the largest copy's distance from the centre
+  };
   struct Group {
     int body = -1;               // the carrying body
     Vec3 centre = Vec3::Zero();  // m, that body's frame: the nodes' mean
-    double radius = 0.0;         // m, the largest node distance from the centre, plus
-                                 // kGroupMargin (the blend of several bodies moves a node off
-                                 // its main body's rigid motion when the joints bend)
+    double radius = 0.0;         // m, the largest node distance from the centre
+    std::vector<Ball> others;    // the balls of the other carriers of the group's nodes
     std::vector<size_t> idx;     // indices into ids_
   };
+  // Whether group g can reach the surface's box at the state of data (R, o: the surface frame S
+  // -> base): its own ball first (a group whose nodes' main body already reaches the box is
+  // tested node by node), then the sphere about its centre that holds every ball. (A bound by
+  // the bodies' origins, |R_i s_i + o_i - c| <= |s_i| + |o_i - o_g| + |s_g|, was 0.4 to 0.8 m
+  // on the NBDL seat's groups: it rejected nothing and cost more, measured.)
+  bool group_reaches(const Group& g, const Data& data, bool on_body, const Mat3& R,
+                     const Vec3& o) const;
   std::vector<Group> groups_;
 };
 
