@@ -469,20 +469,31 @@ TEST(Occupant, PostureTextParsesAndRoundTrips) {
   }
 }
 
+// The diagnostics' scene: a body in free flight (no seat), pushed at the sternum by kPush and
+// pulsed by kSled, integrated closely (ERK at rtol), 5 ms on.
+const Vec3 kPush(400.0, 0.0, -150.0);  // N, J211 sled frame
+const Vec3 kSled(-60.0, 20.0, 0.0);    // m/s^2, J211 sled frame
+void push_and_pulse(OccupantSimulation& sim) {
+  sim.set_port_force("sternum", kPush);
+  sim.set_sled_acceleration(kSled, Vec3::Zero());
+  for (int k = 1; k <= 5; ++k) sim.advance_to(k * 1e-3);
+}
+OccupantConfig close_erk(double rtol) {
+  OccupantConfig cfg;
+  cfg.integrator.method = Method::ArkodeErk;
+  cfg.integrator.rtol = rtol;
+  cfg.integrator.atol = 1e-2 * rtol;
+  return cfg;
+}
+
 // The energy flows (OccupantSimulation::energy): the load groups' powers add up to the rate of
 // the kinetic energy relative to the sled (integrated over 5 ms of a pushed, pulsed body, the
 // work matches the change of kinetic energy), the joint resistance's regions add up to its
 // power, and each power is the group's alone (a zero port force has zero power).
 TEST(Occupant, EnergyPowersSumToTheRateOfTheKineticEnergy) {
-  OccupantConfig cfg;
-  cfg.integrator.method = Method::ArkodeErk;
-  cfg.integrator.rtol = 1e-8;
-  cfg.integrator.atol = 1e-10;
-  const auto om = std::make_shared<const OccupantModel>(cfg);
+  const auto om = std::make_shared<const OccupantModel>(close_erk(1e-8));
   OccupantSimulation sim(om);
-  sim.set_port_force("sternum", Vec3(400.0, 0.0, -150.0));
-  sim.set_sled_acceleration(Vec3(-60.0, 20.0, 0.0), Vec3::Zero());
-  for (int k = 1; k <= 5; ++k) sim.advance_to(k * 1e-3);
+  push_and_pulse(sim);
   const double h = 1e-4;  // s, the quadrature's step
   OccupantEnergy e = sim.energy();
   const double T0 = e.kinetic;
@@ -530,18 +541,13 @@ TEST(Occupant, EnergyPowersSumToTheRateOfTheKineticEnergy) {
 // gravity's is -m_r a0 of each region, the ports' the force applied; the joint-space groups have
 // none.
 TEST(Occupant, RegionForcesBalanceTheRegionsMomentum) {
-  OccupantConfig cfg;
-  cfg.integrator.method = Method::ArkodeErk;
-  cfg.integrator.rtol = 1e-9;
-  cfg.integrator.atol = 1e-11;
+  const OccupantConfig cfg = close_erk(1e-9);
   const auto om = std::make_shared<const OccupantModel>(cfg);
   ASSERT_EQ(om->model().joint_type[0], JointType::Free);
   OccupantSimulation sim(om);
-  const Vec3 push(400.0, 0.0, -150.0);  // N, J211 sled frame
-  sim.set_port_force("sternum", push);
-  const Vec3 sled(-60.0, 20.0, 0.0);  // m/s^2, J211 sled frame
-  sim.set_sled_acceleration(sled, Vec3::Zero());
-  for (int k = 1; k <= 5; ++k) sim.advance_to(k * 1e-3);
+  push_and_pulse(sim);
+  const Vec3& push = kPush;
+  const Vec3& sled = kSled;
   const double h = 2e-5;  // s
   const OccupantOutputs o0 = sim.outputs();
   sim.advance_to(0.005 + h);

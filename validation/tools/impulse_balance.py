@@ -25,22 +25,12 @@ Regions: head, neck, torso, arms, legs (--regions to choose). --check TOL: exit 
 residual exceeds TOL (N s) at a printed time.
 Python 3, no packages.
 """
-import csv
 import sys
+
+from energy_balance import read  # the channels.csv reader (same folder)
 
 REGIONS = ["head", "neck", "torso", "arms", "legs"]
 GROUPS = ["gravity", "thorax", "restraints", "ports", "seat", "belts", "body_contact", "joints"]
-
-
-def read(path):
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    names = rows[0]
-    cols = {n: [] for n in names}
-    for r in rows[1:]:
-        for n, x in zip(names, r):
-            cols[n].append(float(x))
-    return cols
 
 
 def impulse(t, f, i0):
