@@ -2142,10 +2142,11 @@ OccupantEnergy OccupantSimulation::energy() const {
       state_.y.data() + m.nq + m.nv, static_cast<Eigen::Index>(state_.y.size()) - m.nq - m.nv);
   forward_kinematics(m, d, q, v);
   e.kinetic = kinetic_energy(m, d);
+  std::vector<size_t> region(static_cast<size_t>(m.nbodies));  // each body's (by name, once)
   for (int b = 0; b < m.nbodies; ++b) {
     const auto k = static_cast<size_t>(b);
-    e.kinetic_region[static_cast<size_t>(body_region(m, b))] +=
-        0.5 * dot(d.v[k], m.inertia[k] * d.v[k]);
+    region[k] = static_cast<size_t>(body_region(m, b));
+    e.kinetic_region[region[k]] += 0.5 * dot(d.v[k], m.inertia[k] * d.v[k]);
   }
   const VectorXd zero = VectorXd::Zero(m.nv);
   VectorXd tau;
@@ -2174,7 +2175,7 @@ OccupantEnergy OccupantSimulation::energy() const {
       const auto k = static_cast<size_t>(b);
       Vec3 F = d.R_base[k] * d.f_ext[k].lin;
       if (a0 != Vec3::Zero()) F -= m.inertia[k].m * a0;
-      e.force[static_cast<size_t>(g)][static_cast<size_t>(body_region(m, b))] += model_to_sled(F);
+      e.force[static_cast<size_t>(g)][region[k]] += model_to_sled(F);
     }
     if (a0 != Vec3::Zero()) {
       clear_external_forces(d);  // the group's own wrenches are in P already
