@@ -199,7 +199,16 @@ if(Python3_Interpreter_FOUND)
             --model ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl/channels.csv)
   set_tests_properties(nbdl_free_flight_check PROPERTIES LABELS "cli;loadcase"
     FIXTURES_REQUIRED nbdl_default_out
-    PASS_REGULAR_EXPRESSION "lags its accelerometer's prediction by [0-9.]+ to [0-9.]+ ms.*own acceleration [+-]0\\.0 ms")
+    PASS_REGULAR_EXPRESSION "lags its accelerometer's prediction by [0-9.]+ to [0-9.]+ ms.*read relative to T1 by [0-9.]+ to [0-9.]+ ms.*own acceleration [+-]0\\.0 ms")
+  # What the head displacement channels are relative to (issue 22): --check fails unless the
+  # head x channel is the double integral of the head and T1 x accelerations' difference (the
+  # head relative to T1) within 3 mm rms in every run; hbm validate rates it so.
+  add_test(NAME nbdl_head_reference_check
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/validation/tools/nbdl_head_reference.py
+            --check --model ${CMAKE_CURRENT_BINARY_DIR}/run_nbdl/channels.csv)
+  set_tests_properties(nbdl_head_reference_check PROPERTIES LABELS "cli;loadcase"
+    FIXTURES_REQUIRED nbdl_default_out
+    PASS_REGULAR_EXPRESSION "head x: relative to T1 within [0-2]\\.[0-9] mm rms in every run; relative to the sled [0-9]+ to [0-9]+ mm rms")
   # The volunteers' T1 rise after 160 ms against the model's (issue 22): the upward kick and
   # the vertical balance of the rise, on the shipped data and the default run.
   add_test(NAME nbdl_t1_rise_check

@@ -4,8 +4,10 @@
 usage: nbdl_consistency.py [--model CHANNELS.csv] [--step MS] [--fit]
 
 For each volunteer run (and the mean) of validation/data/nbdl_15g_frontal/, the distance from
-T1 to the head CG over time, |r0 + (d_head - d_T1)| - |r0|, with d the channels' x and z
-displacements (sled frame, x forward, z up) and r0 the head CG's initial position relative to T1.
+T1 to the head CG over time, |r0 + (dx_head, dz_head - dz_T1)| - |r0|, with d the channels'
+displacements (x forward, z up; the head x channel is already relative to T1, the z channels
+relative to the sled: nbdl_head_reference.py) and r0 the head CG's initial position relative to
+T1.
 A neck of rigid vertebrae changes that distance by its joints' translations (the model's
 cervical laws allow about 3 mm of shear or distraction per joint before their stops, 8 joints),
 by the curl of the chain (a flexed neck's chord is shorter than its arc) and by the head's
@@ -76,7 +78,7 @@ def main(argv):
         t = float(hx[k]["time_ms"])
         vals = []
         for c in runs:
-            rx = a + (float(hx[k][c]) - float(tx[k][c])) / 1e3
+            rx = a + float(hx[k][c]) / 1e3  # relative to T1
             rz = h + (float(hz[k][c]) - float(tz[k][c])) / 1e3
             dl = 1e3 * (math.hypot(rx, rz) - L0)
             lo[c], hi[c] = min(lo[c], dl), max(hi[c], dl)
@@ -103,7 +105,7 @@ def main(argv):
                     l0 = math.hypot(fa, fh)
                     worst = 0.0
                     for k in range(len(hx)):
-                        rx = fa + (float(hx[k][c]) - float(tx[k][c])) / 1e3
+                        rx = fa + float(hx[k][c]) / 1e3
                         rz = fh + (float(hz[k][c]) - float(tz[k][c])) / 1e3
                         worst = max(worst, abs(math.hypot(rx, rz) - l0))
                     if best is None or worst < best[0]:

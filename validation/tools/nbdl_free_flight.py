@@ -16,8 +16,11 @@ prints x_pred and the head x displacement channel at 50 .. 100 ms, and the time 
 that fits the channel to the prediction best, x_chan(t + d) ~ x_pred(t) over the samples where
 x_pred lies between 2 and 60 mm (--until: the last time used, 95 ms by default). d ~ 0 says the
 head displacement channel, the head accelerometer and the pulse share a time base and frame; a
-d of ten milliseconds or more says that they do not (issue 22: the ISO/TS 18571 rating then
-penalises a model driven by that pulse for the shift). The same is printed for the T1 x
+d of ten milliseconds or more says that they do not. The channel lags x_pred by 12 to 19 ms
+because it is not the head's motion relative to the sled but relative to T1: x_pred - x_T1 (x_T1
+the T1 x displacement channel; = the double integral of a_head - a_T1) meets it with d = 0 to
+0.5 ms, printed as "d rel. T1" (and over the whole record by nbdl_head_reference.py). The same is
+printed for the T1 x
 displacement against the pulse alone (T1 in free flight until its harness loads it at about 50
 ms: its channel must not lie ahead of a free body, x_chan <= x_free), and, with --model, for the
 model's head (head.cg.pos.x relative to the sled, J211) against its own prediction from
@@ -115,8 +118,8 @@ def main(argv):
     print("head x (mm): the channel against the head accelerometer's prediction x_pred; "
           "free: a body in free flight (-pulse integrated twice); d: the channel's best shift")
     print("run        " + "".join(f"   {t:3.0f} ms chan/pred/free" for t in times) +
-          "   d head (rms)   d T1 (rms)   rot at 100 ms")
-    shifts = []
+          "   d head (rms)   d rel. T1 (rms)   d T1 (rms)   rot at 100 ms")
+    shifts, rel_shifts = [], []
     for c in runs:
         pc = "mean_of_runs" if c == "mean" else c
         a_sled = [G * interp(ps, [float(r[pc]) for r in pulse], t) for t in ts]
@@ -127,18 +130,22 @@ def main(argv):
         t1 = [float(r[c]) for r in tx]
         d, rms = best_shift(ts, chan, pred, until)
         d1, rms1 = best_shift(ts, t1, free, min(until, 55.0))
+        dr, rmsr = best_shift(ts, chan, [p - x for p, x in zip(pred, t1)], until)
         shifts.append(d)
+        rel_shifts.append(dr)
         cells = ""
         for t in times:
             k = ts.index(t)
             cells += f"   {chan[k]:6.1f}/{pred[k]:5.1f}/{free[k]:5.1f}"
         rot = float(hr[ts.index(100.0)][c])
         d1s = f"{d1:+5.1f} ({rms1:4.1f})" if d1 is not None else "   -"
-        print(f"{c:10s}{cells}   {d:+5.1f} ({rms:4.1f})   {d1s}   {rot:5.1f} deg")
-    runs_only = shifts[:-1]
+        print(f"{c:10s}{cells}   {d:+5.1f} ({rms:4.1f})   {dr:+5.1f} ({rmsr:4.1f})      "
+              f"{d1s}   {rot:5.1f} deg")
+    runs_only, rel_only = shifts[:-1], rel_shifts[:-1]
     print(f"head x displacement channel lags its accelerometer's prediction by "
           f"{min(runs_only):.1f} to {max(runs_only):.1f} ms over the {len(runs_only)} runs "
-          f"(mean curves {shifts[-1]:.1f} ms)")
+          f"(mean curves {shifts[-1]:.1f} ms); read relative to T1 by {min(rel_only):.1f} to "
+          f"{max(rel_only):.1f} ms (mean curves {rel_shifts[-1]:.1f} ms)")
     if model:
         with open(model) as f:
             rows = list(csv.DictReader(f))

@@ -4,13 +4,17 @@
 // THE DATA. validation/data/nbdl_15g_frontal/ (SOURCE.md there): per channel the 7 volunteer runs
 // (columns pid_*), time in ms, the value in the data's unit, in the data's frame: x forward, y
 // left, z up relative to the sled (a right-handed frame; head rotation about y positive in
-// flexion), displacements relative to their value at t = 0, the head acceleration in sled axes.
+// flexion), displacements relative to their value at t = 0, the head acceleration in sled axes;
+// except the head x displacement, which is the head CG's relative to T1 (in every run it is the
+// double integral of the head and T1 x accelerations' difference to within 0.8 mm rms:
+// validation/tools/nbdl_head_reference.py, the data's SOURCE.md).
 // The reference of the rating is the volunteer mean, recomputed here as the mean of the 7 runs at
 // each time (the files' own `mean` column agrees to 1e-5 of the unit).
 //
 // THE CONVERSION of the model's channels (channels.csv of hbm run: time in s, SAE J211 sled frame
 // x forward, y right, z down, SI) to the data's frame and units (model_curve()):
-//   head x displacement (mm) = 1000 (head.cg.pos.x(t) - head.cg.pos.x(0))    x is x
+//   head x displacement (mm) = 1000 (r(t) - r(0)), r = head.cg.pos.x - t1.pos.x  x is x; the
+//     head CG's x relative to T1, as the data's channel
 //   head z displacement (mm) = -1000 (head.cg.pos.z(t) - head.cg.pos.z(0))   z up = -z down
 //   head y rotation (deg)    = (180/pi) (head.angle.y(t) - head.angle.y(0))  both flexion positive
 //     (head.angle.y is not the J211 right-hand angle: it is defined with flexion positive, i.e. the
@@ -58,8 +62,8 @@ struct ChannelSpec {
 };
 
 const ChannelSpec kChannels[] = {
-    {"head_x_disp", "head CG x displacement (forward +)", "mm",
-     "1000 (head.cg.pos.x(t) - head.cg.pos.x(0))"},
+    {"head_x_disp", "head CG x displacement relative to T1 (forward +)", "mm",
+     "1000 (r(t) - r(0)), r = head.cg.pos.x - t1.pos.x"},
     {"head_z_disp", "head CG z displacement (up +)", "mm",
      "-1000 (head.cg.pos.z(t) - head.cg.pos.z(0))"},
     {"head_y_rotation", "head rotation about y (flexion +)", "deg",
@@ -111,7 +115,12 @@ rating::Curve model_curve(const Table& ch, const std::string& key, const std::st
                kStandardGravity;
   };
   if (key == "head_x_disp") {
-    relative("head.cg.pos.x", 1000.0);  // m -> mm, J211 x forward = data x forward
+    // m -> mm, J211 x forward = data x forward; the head CG relative to T1 (see the top)
+    const std::vector<double>& h = column(ch, "head.cg.pos.x", file);
+    const std::vector<double>& b = column(ch, "t1.pos.x", file);
+    const double r0 =
+        value_at(t, h, 0.0, file + " 'head.cg.pos.x'") - value_at(t, b, 0.0, file + " 't1.pos.x'");
+    for (size_t i = 0; i < t.size(); ++i) c.y[i] = 1000.0 * (h[i] - b[i] - r0);
   } else if (key == "head_z_disp") {
     relative("head.cg.pos.z", -1000.0);  // m -> mm, J211 z down -> data z up
   } else if (key == "head_y_rotation") {
@@ -244,8 +253,9 @@ std::string row(const std::string& name, const rating::Rating& r) {
 }
 
 // The head CG's and T1's paths in the sled's x-z plane (mm, the data's frame: x forward, z up),
-// the model's and the 7 volunteers', as out / nbdl_15g_frontal_kinematics_trajectories.png.
-// Returns the file name.
+// the model's and the 7 volunteers', as out / nbdl_15g_frontal_kinematics_trajectories.png. The
+// head's x relative to the sled is its channel (relative to T1) plus T1's x. Returns the file
+// name.
 std::string kinematics_trajectories(const std::vector<rating::Curve>& sims,
                                     const std::vector<Volunteers>& vols,
                                     const std::filesystem::path& out) {
@@ -260,20 +270,26 @@ std::string kinematics_trajectories(const std::vector<rating::Curve>& sims,
   plot.y_label = "z displacement (mm, up +)";
   struct Path {
     const char* x;
+    const char* x_base;  // the channel x is relative to (nullptr: x is relative to the sled)
     const char* z;
     const char* who;
     std::array<unsigned char, 3> model, volunteers;
   };
+  auto sum = [](std::vector<double> a, const std::vector<double>& b) {
+    for (size_t i = 0; i < a.size(); ++i) a[i] += b[i];
+    return a;
+  };
   double x_lo = 0.0, x_hi = 0.0;
   for (const Path& p :
-       {Path{"head_x_disp", "head_z_disp", "head CG", {200, 20, 20}, {235, 160, 160}},
-        Path{"t1_x_disp", "t1_z_disp", "T1", {20, 60, 200}, {150, 175, 235}}}) {
+       {Path{"head_x_disp", "t1_x_disp", "head_z_disp", "head CG", {200, 20, 20}, {235, 160, 160}},
+        Path{"t1_x_disp", nullptr, "t1_z_disp", "T1", {20, 60, 200}, {150, 175, 235}}}) {
     const Volunteers &vx = vols[index(p.x)], &vz = vols[index(p.z)];
     for (size_t k = 0; k < vx.y.size(); ++k)
-      plot.lines.push_back(
-          {vx.y[k], vz.y[k], p.volunteers, 1, k == 0 ? std::string(p.who) + ", 7 volunteers" : ""});
-    plot.lines.push_back(
-        {sims[index(p.x)].y, sims[index(p.z)].y, p.model, 3, std::string(p.who) + ", model"});
+      plot.lines.push_back({p.x_base ? sum(vx.y[k], vols[index(p.x_base)].y[k]) : vx.y[k], vz.y[k],
+                            p.volunteers, 1, k == 0 ? std::string(p.who) + ", 7 volunteers" : ""});
+    const std::vector<double>& sx = sims[index(p.x)].y;
+    plot.lines.push_back({p.x_base ? sum(sx, sims[index(p.x_base)].y) : sx, sims[index(p.z)].y,
+                          p.model, 3, std::string(p.who) + ", model"});
   }
   for (const PlotLine& l : plot.lines)
     for (double x : l.x) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
@@ -447,8 +463,10 @@ Section evaluate(const Context& ctx) {
      << " ms (the model's t is the data's t: the case's pulse is on the volunteers' time base). "
         "R = 0.4 Z + 0.2 EP + 0.2 EM + 0.2 ES; excellent > 0.94, good >= 0.80, fair >= 0.58.\n\n"
      << "The data's frame: x forward, y left, z up relative to the sled, head rotation flexion "
-        "positive; displacements relative to t = 0. The model's channels (SAE J211 sled frame x "
-        "forward, y right, z down, SI) converted:\n\n"
+        "positive; displacements relative to t = 0; the head x displacement is the head CG's "
+        "relative to T1 (in every run the double integral of the head and T1 x accelerations' "
+        "difference within 0.8 mm rms, `validation/tools/nbdl_head_reference.py`). The model's "
+        "channels (SAE J211 sled frame x forward, y right, z down, SI) converted:\n\n"
      << "| channel | quantity | unit | from the model's channels |\n|---|---|---|---|\n";
   for (const ChannelSpec& s : kChannels)
     md << "| " << s.key << " | " << s.quantity << " | " << s.unit << " | `" << s.conversion
