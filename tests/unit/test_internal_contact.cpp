@@ -585,7 +585,7 @@ TEST_P(SweepMargin, BoundsEveryNodesDriftAndNoContactIsSkipped) {
         const ConvexHull& hb = ic.hulls()[b];
         for (size_t j = 0; j < p.nodes.size(); ++j) {
           const Vec3 x = h.nodes.position(data, p.nodes[j]);
-          const double drift = (x - (data.R_base[a] * p.local_a[j] + data.p_base[a])).norm();
+          const double drift = (x - (data.R_base[a] * p.local_a(j) + data.p_base[a])).norm();
           largest_drift = std::max(largest_drift, drift);
           ASSERT_LE(drift, margin) << p.name << " node " << p.nodes[j] << " scale " << scale;
           const Vec3 xb = data.R_base[b].transpose() * (x - data.p_base[b]);

@@ -760,6 +760,7 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
     const ConvexHull& hb = hulls_[static_cast<size_t>(p.body_b)];
     const Mat3& R = data.R_base[static_cast<size_t>(p.body_b)];
     const Vec3& o = data.p_base[static_cast<size_t>(p.body_b)];
+    std::vector<Vec3> local_a;  // m, the pair's nodes in A's frame at q0 (into p.local_soa)
     for (int k = 0; k < nodes.size(); ++k) {
       if (!in(groups_a[i], main[static_cast<size_t>(k)])) continue;
       int face = -1;
@@ -767,8 +768,8 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
       if (max_plane_distance(hb, x, face) <= kExcludeMargin) continue;
       p.nodes.push_back(k);
       const auto a = static_cast<size_t>(p.body_a);
-      p.local_a.push_back(data.R_base[a].transpose() *
-                          (pos[static_cast<size_t>(k)] - data.p_base[a]));
+      local_a.push_back(data.R_base[a].transpose() *
+                        (pos[static_cast<size_t>(k)] - data.p_base[a]));
     }
     // The sweep margin's terms: each body other than A that carries some node of A's side.
     const auto a = static_cast<size_t>(p.body_a);
@@ -861,11 +862,11 @@ InternalContact::InternalContact(const Model& model, const NodeSet& nodes,
       }
       if (!dominated) p.drift_front.push_back(static_cast<int>(j));
     }
-    const size_t n = p.local_a.size();
+    const size_t n = local_a.size();
     p.local_soa.assign(3 * n, 0.0);
     for (size_t j = 0; j < n; ++j)
       for (size_t c = 0; c < 3; ++c)
-        p.local_soa[c * n + j] = p.local_a[j][static_cast<Eigen::Index>(c)];
+        p.local_soa[c * n + j] = local_a[j][static_cast<Eigen::Index>(c)];
   }
 
   // The pairs' own laws.

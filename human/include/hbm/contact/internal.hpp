@@ -99,16 +99,20 @@ bool box_overlap_gjk(const ConvexHull& a, const Mat3& Ra, const Vec3& oa, double
 
 /// One listed pair: A's nodes against B's hull.
 struct InternalPair {
-  std::string name;           // e.g. "head-chest"
-  int body_a = -1;            // the body whose nodes press
-  int body_b = -1;            // the body whose hull is pressed
-  std::vector<int> nodes;     // node ids (NodeSet) of A that take part
-  std::vector<Vec3> local_a;  // m, those nodes in A's body frame at the reference configuration
-                              // (a prefilter: a node whose A-fixed position lies outside B's box
-                              // grown by its drift bound is not evaluated)
-  std::vector<double> local_soa;  // m, local_a again as three runs x..., y..., z... (the
-                                  // prefilter's loop, vectorisable)
+  std::string name;               // e.g. "head-chest"
+  int body_a = -1;                // the body whose nodes press
+  int body_b = -1;                // the body whose hull is pressed
+  std::vector<int> nodes;         // node ids (NodeSet) of A that take part
+  std::vector<double> local_soa;  // m, those nodes in A's body frame at the reference
+                                  // configuration, as three runs x..., y..., z... (a prefilter:
+                                  // a node whose A-fixed position lies outside B's box grown by
+                                  // its drift bound is not evaluated; the loop vectorises)
   int law = 0;                    // index of its law in InternalContact::laws() (0: the default)
+  /// Node j of `nodes` in A's body frame at the reference configuration (m), from local_soa.
+  Vec3 local_a(size_t j) const {
+    const size_t n = nodes.size();
+    return {local_soa[j], local_soa[n + j], local_soa[2 * n + j]};
+  }
   /// One body other than A that carries some of A's side's nodes. With H the change since q0 of
   /// the body's placement relative to A (A's frame), b_k a node's position as this body carries
   /// it at q0 (A's frame), w_k its weight and c a fixed point, the node drifts off its A-fixed
