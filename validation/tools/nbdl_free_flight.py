@@ -19,10 +19,10 @@ head displacement channel, the head accelerometer and the pulse share a time bas
 d of ten milliseconds or more says that they do not. The channel lags x_pred by 12 to 19 ms
 because it is not the head's motion relative to the sled but relative to T1: x_pred - x_T1 (x_T1
 the T1 x displacement channel; = the double integral of a_head - a_T1) meets it with d = 0 to
-0.5 ms, printed as "d rel. T1" (and over the whole record by nbdl_head_reference.py). The same is
-printed for the T1 x
-displacement against the pulse alone (T1 in free flight until its harness loads it at about 50
-ms: its channel must not lie ahead of a free body, x_chan <= x_free), and, with --model, for the
+0.5 ms, printed as "d rel. T1" (and over the whole record by nbdl_head_reference.py). The same
+is printed for the T1 x displacement against the pulse alone (T1 in free flight until its
+harness loads it at about 50 ms: its channel must not lie ahead of a free body, x_chan <=
+x_free), and, with --model, for the
 model's head (head.cg.pos.x relative to the sled, J211) against its own prediction from
 head.cg.acc.x|z turned into the sled's x, which a consistent solution meets with d = 0.
 
