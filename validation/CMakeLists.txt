@@ -357,6 +357,24 @@ add_test(NAME hbm_validate_failed_run COMMAND hbm validate --case thorax_hub --j
   --fmu ${CMAKE_CURRENT_BINARY_DIR}/no_such.fmu --out ${CMAKE_CURRENT_BINARY_DIR}/validate_failed)
 set_tests_properties(hbm_validate_failed_run PROPERTIES LABELS "cli"
   PASS_REGULAR_EXPRESSION "end +thorax_hub_4p3 +FAILED in [0-9.]+ s.*hbm run validation/cases/thorax_hub_4p3.json failed \\(exit status 1\\); the end of [^\n]*run.txt:\nhbm run: error: [^\n]*fmu: no file '[^']*no_such.fmu'.*thorax_hub: FAILED.*1 case\\(s\\), 1 failed, wall time")
+# --until: the NBDL case rated over the start of the record only (the volunteers too); a what-if
+# that needs --out and is never recorded.
+add_test(NAME hbm_validate_until COMMAND hbm validate
+  --channels-from ${hbm_validate_dir}/channels_volunteer_mean.csv --until 160
+  --out ${CMAKE_CURRENT_BINARY_DIR}/validate_until)
+set_tests_properties(hbm_validate_until PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "0 to 160 ms.*head_x_disp${hbm_r1}.*head_y_angular_accel${hbm_r1}.*8 of 8 channels reach the median volunteer")
+add_test(NAME hbm_validate_until_needs_out COMMAND hbm validate
+  --channels-from ${hbm_validate_dir}/channels_volunteer_mean.csv --until 160)
+set_tests_properties(hbm_validate_until_needs_out PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "--until 160: a what-if report needs --out DIR")
+add_test(NAME hbm_validate_until_not_recorded COMMAND hbm validate --until 160
+  --out ${CMAKE_CURRENT_BINARY_DIR}/validate_until_rec --record ${CMAKE_CURRENT_BINARY_DIR}/r.json)
+set_tests_properties(hbm_validate_until_not_recorded PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "--until 160: not with --record, --check or --readme")
+add_test(NAME hbm_validate_until_rejects_text COMMAND hbm validate --until 16O --out x)
+set_tests_properties(hbm_validate_until_rejects_text PROPERTIES LABELS "cli"
+  PASS_REGULAR_EXPRESSION "--until 16O: not a number > 0")
 add_test(NAME hbm_validate_rejects_bad_jobs COMMAND hbm validate --jobs 0)
 set_tests_properties(hbm_validate_rejects_bad_jobs PROPERTIES LABELS "cli"
   PASS_REGULAR_EXPRESSION "--jobs 0: not a whole number >= 1")

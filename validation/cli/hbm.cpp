@@ -1,4 +1,5 @@
 // hbm: the project's command line. `hbm help` lists the commands.
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -24,6 +25,19 @@ int whole_number_option(const std::string& option, const std::string& value) {
   if (used != value.size() || n < 1)
     throw UsageError(option + " " + value + ": not a whole number >= 1");
   return n;
+}
+
+double positive_number_option(const std::string& option, const std::string& value) {
+  size_t used = 0;
+  double x = 0.0;
+  try {
+    x = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || !std::isfinite(x) || !(x > 0.0))
+    throw UsageError(option + " " + value + ": not a number > 0");
+  return x;
 }
 
 }  // namespace hbm::cli

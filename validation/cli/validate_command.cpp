@@ -31,7 +31,7 @@ using validation::shown;
 const char* kValidateHelp =
     "usage: hbm validate [--out DIR] [--json] [--case NAME]... [--jobs N] [--fmu FILE]\n"
     "                    [--record FILE] [--check FILE] [--readme FILE]\n"
-    "                    [--channels-from CHANNELS.csv] [--list]\n"
+    "                    [--channels-from CHANNELS.csv] [--until MS] [--list]\n"
     "       hbm validate --readme-check FILE --record FILE\n"
     "\n"
     "Runs the load cases of every validation case through the FMU, each run its own process\n"
@@ -59,6 +59,9 @@ const char* kValidateHelp =
     "                       table is not the one the record gives\n"
     "  --channels-from CSV  the NBDL case only, rating this channels.csv (as hbm run writes\n"
     "                       it) instead of running\n"
+    "  --until MS           the NBDL case only: rate its channels from the start to MS ms\n"
+    "                       only, the volunteers too (a what-if: needs --out, not with\n"
+    "                       --record, --check or --readme)\n"
     "  --list               list the cases and stop\n"
     "\n"
     "The cases:\n";
@@ -125,6 +128,8 @@ int validate_command(const std::vector<std::string>& args) {
       readme_check;
   std::vector<std::string> only;
   bool json = false, list = false;
+  double until_ms = 0.0;   // ms, > 0: --until
+  std::string until_text;  // --until's value as given
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -144,6 +149,9 @@ int validate_command(const std::vector<std::string>& args) {
       only.push_back(value());
     } else if (a == "--channels-from") {
       channels_from = value();
+    } else if (a == "--until") {
+      until_text = value();
+      until_ms = positive_number_option(a, until_text);
     } else if (a == "--fmu") {
       fmu_override = value();
     } else if (a == "--jobs") {
@@ -201,6 +209,19 @@ int validate_command(const std::vector<std::string>& args) {
   }
 
   const bool default_out = out_dir.empty();
+  if (until_ms > 0.0) {
+    if (default_out)
+      throw UsageError("--until " + until_text +
+                       ": a what-if report needs --out DIR (validation/report/ is the whole "
+                       "record's)");
+    if (!record_file.empty() || !check_file.empty() || !readme_file.empty())
+      throw UsageError("--until " + until_text +
+                       ": not with --record, --check or --readme (the record rates the whole "
+                       "record)");
+    if (!only.empty() && (only.size() != 1 || only[0] != "nbdl_15g_frontal"))
+      throw UsageError("--until applies to the case nbdl_15g_frontal only");
+    only = {"nbdl_15g_frontal"};
+  }
   if (default_out) out_dir = (validation_dir / "report").string();
   if (record_file.empty() && default_out && channels_from.empty())
     record_file = (validation_dir / "report" / "ratings.json").string();
@@ -292,7 +313,7 @@ int validate_command(const std::vector<std::string>& args) {
     validation::Section s;
     if (failed.count(c.name) == 0) {
       try {
-        validation::Context ctx{validation_dir, out, channels[c.name]};
+        validation::Context ctx{validation_dir, out, channels[c.name], 1e-3 * until_ms};
         s = c.evaluate(ctx);
       } catch (const std::exception& e) {
         failed[c.name] = "evaluation: " + std::string(e.what());

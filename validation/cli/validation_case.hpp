@@ -37,6 +37,8 @@ struct Context {
   std::filesystem::path validation_dir;  // the source tree's validation/ (data, cases)
   std::filesystem::path out_dir;         // where the report and the PNGs go (exists)
   std::map<std::string, std::filesystem::path> channels;  // Run::id -> its channels.csv
+  double until = 0.0;  // s: > 0, the NBDL case rates over its common interval up to this time
+                       // only (hbm validate --until, a what-if); 0, over the whole record
 };
 
 /// A recorded, checked figure of agreement with reference data: higher is better, in [0, 1].

@@ -339,6 +339,13 @@ Section evaluate(const Context& ctx) {
     t_start = std::max({t_start, sims[c].t.front(), vols[c].t.front()});
     t_end = std::min({t_end, sims[c].t.back(), vols[c].t.back()});
   }
+  if (ctx.until > 0.0) {
+    if (!(ctx.until > t_start))
+      throw std::runtime_error("--until " + fmt("%g", 1e3 * ctx.until) +
+                               " ms: not after the start of the common interval, " +
+                               fmt("%g", 1e3 * t_start) + " ms");
+    t_end = std::min(t_end, ctx.until);
+  }
   if (!(t_end > t_start))
     throw std::runtime_error(channels_csv + ": no time in common with the volunteer data (" +
                              fmt("%g", vols[0].t.front()) + " to " + fmt("%g", vols[0].t.back()) +
