@@ -3,6 +3,7 @@
 
 usage: identify.py [--case CASE.json] [--hbm HBM] [--out DIR] [--jobs N] [--budget N]
                    [--result FILE.json] [--start FILE.json] [--write-data FILE.json]
+                   [--until MS]   (a what-if objective over 0 to MS ms; no --write-data)
        identify.py --from-result RESULT.json --write-data FILE.json
 
 WHY. The spine's joint laws (human/data/joint_resistance/) come from cadaver segments tested
@@ -160,6 +161,10 @@ def main(argv):
     a = ap.parse_args(argv[1:])
     case_path, hbm, out, jobs, budget = a.case, a.hbm, a.out, a.jobs, a.budget
     result_path, start_path, data_path, from_result = a.result, a.start, a.write_data, a.from_result
+    if a.until and data_path:
+        print("identify.py: --until is a what-if (the criterion rates the whole record); it "
+              "does not write --write-data", file=sys.stderr)
+        return 2
     if from_result:
         if not data_path:
             print("identify.py: --from-result needs --write-data", file=sys.stderr)
@@ -202,7 +207,7 @@ def main(argv):
             key, pt = item
             name = f"run_{len(cache) + todo.index(item):03d}"
             r = sensitivity.run(hbm, name, sensitivity.variant_case(base, case_path,
-                                                                     overrides(pt)), out)
+                                                                     overrides(pt)), out, a.until)
             shutil.rmtree(os.path.join(out, name), ignore_errors=True)
             return key, pt, r
 
@@ -267,7 +272,8 @@ def main(argv):
     best = {p[0]: round(value_of(p, x), 4) for p, x in zip(PARAMETERS, u)}
     result = {
         "objective": "J = mean R - mean max(0, 0.70 - R) over the 8 NBDL channels (ISO/TS "
-                     "18571 R against the volunteer mean, hbm validate)",
+                     "18571 R against the volunteer mean, hbm validate)" +
+                     (f", rated from 0 to {a.until:g} ms only (--until)" if a.until else ""),
         "case": os.path.relpath(case_path, ROOT),
         "runs": len(history),
         "parameters": best,

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The NBDL case's ratings under parameter variants: a sensitivity table.
 
-usage: sensitivity.py [--case CASE.json] [--hbm HBM] [--out DIR] [--jobs N]
+usage: sensitivity.py [--case CASE.json] [--hbm HBM] [--out DIR] [--jobs N] [--until MS]
                       NAME:KEY=VALUE[,KEY=VALUE...] ...
 
 Each variant is the case (default validation/cases/nbdl_15g_frontal.json) with the given FMU
@@ -48,7 +48,7 @@ def variant_case(base, case_path, overrides):
     return c
 
 
-def run(hbm, name, case, out):
+def run(hbm, name, case, out, until=None):
     d = os.path.join(out, name)
     os.makedirs(d, exist_ok=True)
     path = os.path.join(d, "case.json")
@@ -57,9 +57,10 @@ def run(hbm, name, case, out):
     r = subprocess.run([hbm, "run", path, "--out", d], capture_output=True, text=True)
     if r.returncode != 0:
         return name, None, (r.stdout + r.stderr).strip().splitlines()[-3:]
+    window = ["--until", f"{until:g}"] if until else []
     r = subprocess.run([hbm, "validate", "--case", "nbdl_15g_frontal", "--json", "--channels-from",
-                        os.path.join(d, "channels.csv"), "--out", os.path.join(d, "report")],
-                       capture_output=True, text=True)
+                        os.path.join(d, "channels.csv"), "--out", os.path.join(d, "report")] +
+                       window, capture_output=True, text=True)
     if r.returncode not in (0, 1):
         return name, None, (r.stdout + r.stderr).strip().splitlines()[-3:]
     j = json.loads(r.stdout)
@@ -69,12 +70,14 @@ def run(hbm, name, case, out):
 
 
 def common_arguments(ap, out_name):
-    """The options sensitivity.py and identify.py share: --case, --hbm, --out, --jobs."""
+    """The options sensitivity.py and identify.py share: --case, --hbm, --out, --jobs, --until."""
     ap.add_argument("--case", type=os.path.abspath,
                     default=os.path.join(ROOT, "validation", "cases", "nbdl_15g_frontal.json"))
     ap.add_argument("--hbm", type=os.path.abspath, default=os.path.join(ROOT, "build", "bin", "hbm"))
     ap.add_argument("--out", type=os.path.abspath, default=os.path.join(ROOT, "build", out_name))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--until", type=float, metavar="MS",
+                    help="rate from the start to MS ms only (hbm validate --until: a what-if)")
 
 
 def variant(text):
@@ -102,7 +105,7 @@ def main(argv):
         base = json.load(f)
     os.makedirs(out, exist_ok=True)
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
-        futs = [ex.submit(run, hbm, n, variant_case(base, case_path, ov), out)
+        futs = [ex.submit(run, hbm, n, variant_case(base, case_path, ov), out, a.until)
                 for n, ov in variants]
         results = [f.result() for f in futs]
     head = "| variant | overrides | " + " | ".join(CHANNELS) + " | mean | lowest | d mean |"
