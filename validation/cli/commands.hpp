@@ -22,6 +22,10 @@ std::string option_value(const std::vector<std::string>& args, size_t& i);
 /// UsageError "OPTION VALUE: not a whole number >= 1" otherwise.
 int whole_number_option(const std::string& option, const std::string& value);
 
+/// The value of a command-line option that takes a finite number (hbm model --stature ...);
+/// UsageError "OPTION needs a number, got 'VALUE'" otherwise.
+double number_option(const std::string& option, const std::string& value);
+
 /// The value of a command-line option that takes a finite number > 0 (hbm validate --until);
 /// UsageError "OPTION VALUE: not a number > 0" otherwise.
 double positive_number_option(const std::string& option, const std::string& value);

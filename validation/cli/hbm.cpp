@@ -27,7 +27,7 @@ int whole_number_option(const std::string& option, const std::string& value) {
   return n;
 }
 
-double positive_number_option(const std::string& option, const std::string& value) {
+double number_option(const std::string& option, const std::string& value) {
   size_t used = 0;
   double x = 0.0;
   try {
@@ -35,8 +35,19 @@ double positive_number_option(const std::string& option, const std::string& valu
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != value.size() || !std::isfinite(x) || !(x > 0.0))
-    throw UsageError(option + " " + value + ": not a number > 0");
+  if (used != value.size() || !std::isfinite(x))
+    throw UsageError(option + " needs a number, got '" + value + "'");
+  return x;
+}
+
+double positive_number_option(const std::string& option, const std::string& value) {
+  double x = 0.0;
+  try {
+    x = number_option(option, value);
+  } catch (const UsageError&) {
+    x = 0.0;
+  }
+  if (!(x > 0.0)) throw UsageError(option + " " + value + ": not a number > 0");
   return x;
 }
 

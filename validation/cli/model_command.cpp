@@ -101,19 +101,6 @@ void print_modes(const anthropometry::BodySize& size, int count) {
   }
 }
 
-double number(const std::string& opt, const std::string& v) {
-  size_t used = 0;
-  double x = 0.0;
-  try {
-    x = std::stod(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != v.size() || !std::isfinite(x))
-    throw UsageError(opt + " needs a number, got '" + v + "'");
-  return x;
-}
-
 nlohmann::json vec(const Vec3& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -136,11 +123,11 @@ int model_command(const std::vector<std::string>& args) {
     } else if (a == "--sex") {
       sex = value();
     } else if (a == "--stature") {
-      stature = number(a, value());
+      stature = number_option(a, value());
     } else if (a == "--mass") {
-      mass = number(a, value());
+      mass = number_option(a, value());
     } else if (a == "--sitting-height-ratio") {
-      ratio = number(a, value());
+      ratio = number_option(a, value());
     } else if (a == "--json") {
       json = true;
     } else if (a == "--export") {
@@ -152,7 +139,7 @@ int model_command(const std::vector<std::string>& args) {
     } else if (a == "--write-shape-fits") {
       fits_dir = value();
     } else if (a == "--modes") {
-      const double n = number(a, value());
+      const double n = number_option(a, value());
       if (n < 1 || n > 1000 || n != std::floor(n))
         throw UsageError("--modes needs a whole number from 1 to 1000, got " + args[i]);
       modes = static_cast<int>(n);
